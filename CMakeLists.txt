@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(ddpgfd VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release by default: the learner's speed is the product.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DDPGFD_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
+option(DDPGFD_WERROR "Treat warnings as errors" ON)
+option(DDPGFD_BUILD_TESTS "Build the tests" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(DdpgfdHelpers)
+
+find_package(Threads REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+find_package(CycloneDDS REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(Java COMPONENTS Development)
+find_program(LCM_GEN lcm-gen REQUIRED)
+find_library(LCM_LIBRARY lcm REQUIRED)
+
+if(DDPGFD_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+add_subdirectory(lcmtypes)
+add_subdirectory(common)
+add_subdirectory(tools)
+add_subdirectory(bench)
+if(DDPGFD_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/bus/channels.h"
+#include "common/config/config_registry.h"
+
+namespace ddpgfd::bus {
+
+struct BusConfig {
+  // "network": LCM and Cyclone DDS as the channel table says. "in_process": every
+  // channel inside this process (unit tests, single-process runs).
+  std::string transport = "network";
+  // Robot and training traffic on different groups/ports, so the 1 kHz loop
+  // never decodes bulk data. ttl=0 keeps traffic on this host; recv_buf_size is
+  // capped by net.core.rmem_max (deploy/sysctl).
+  std::string lcm_robot_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+  std::string lcm_training_url = "udpm://239.255.76.68:7668?ttl=0&recv_buf_size=4194304";
+  int32_t dds_domain_id = 0;
+  // Cyclone DDS configuration: XML text or file://path. Empty: CYCLONEDDS_URI
+  // from the environment, or Cyclone's defaults.
+  std::string dds_config;
+  ChannelTable channels = ChannelTable::Default();
+
+  // Throws StartupError naming the bad field.
+  void Validate() const;
+};
+
+// Declares the bus fields ([bus] in files, --bus.* flags, [channels.NAME] overrides).
+void RegisterBusConfig(ConfigRegistry& registry, BusConfig& config);
+
+}  // namespace ddpgfd::bus

@@ -1,0 +1,64 @@
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/bus/bus.h"
+#include "common/config/config_registry.h"
+
+namespace ddpgfd::bus {
+
+struct MirrorConfig {
+  // DDS channels to republish; empty: every DDS channel of the table.
+  std::vector<std::string> channels;
+  // At most this many messages per second per channel reach LCM; in between,
+  // only the newest is kept (and sent when its turn comes).
+  double max_rate_hz = 10.0;
+
+  void Validate(const ChannelTable& table) const;  // throws StartupError naming the field
+};
+
+void RegisterMirrorConfig(ConfigRegistry& registry, MirrorConfig& config);
+
+struct MirrorStats {
+  int64_t received = 0;   // DDS messages seen
+  int64_t forwarded = 0;  // republished on LCM
+  int64_t skipped = 0;    // replaced by a newer one before their turn
+  int64_t errors = 0;     // LCM publish failures
+};
+
+// Republishes chosen DDS channels onto the LCM training URL, under the same
+// channel names and as the same bytes, at a bounded rate, so lcm-spy and
+// lcm-logger see the whole training stack.
+class Mirror {
+ public:
+  Mirror(Bus& bus, MirrorConfig config);  // throws StartupError
+  ~Mirror();
+  Mirror(const Mirror&) = delete;
+  Mirror& operator=(const Mirror&) = delete;
+
+  MirrorStats Stats(const std::string& channel) const;
+  const std::vector<std::string>& channels() const { return config_.channels; }
+
+ private:
+  struct Lane;
+  void OnMessage(Lane& lane, std::span<const uint8_t> payload);
+  void FlushLoop();
+
+  MirrorConfig config_;
+  int64_t min_interval_ns_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::map<std::string, std::unique_ptr<Lane>> lanes_;
+  std::vector<Subscription> subscriptions_;
+  std::thread flush_thread_;
+};
+
+}  // namespace ddpgfd::bus

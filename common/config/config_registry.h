@@ -1,0 +1,83 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace ddpgfd {
+
+// A scalar from a config file or a flag, before a table handler interprets it.
+using ConfigValue = std::variant<std::string, int64_t, double, bool>;
+
+// Interpretations of a ConfigValue that throw StartupError naming `key`.
+std::string ConfigAsString(const ConfigValue& value, const std::string& key);
+int64_t ConfigAsInt(const ConfigValue& value, const std::string& key);
+double ConfigAsDouble(const ConfigValue& value, const std::string& key);
+bool ConfigAsBool(const ConfigValue& value, const std::string& key);
+
+// Declares each config field once and binds it to both a TOML file key and a
+// flag: key "bus.lcm_robot_url" is `[bus] lcm_robot_url = ...` in a file and
+// `--bus.lcm_robot_url ...` on the command line. Files are parsed by toml++,
+// flags by CLI11; flags override the file, the file overrides in-class defaults.
+// Unknown keys and values of the wrong type fail with a StartupError naming the key.
+class ConfigRegistry {
+ public:
+  // T: std::string, bool, int32_t, int64_t, double or std::vector<std::string>.
+  template <typename T>
+  void Add(const std::string& key, T* field, const std::string& help);
+
+  // A table of free-form entries, e.g. prefix "channels": file keys
+  // `channels.NAME.field = value` and repeated flags `--channels NAME.field=value`
+  // reach `handler("NAME.field", value)`.
+  using TableHandler = std::function<void(const std::string& subkey, const ConfigValue& value)>;
+  void AddTable(const std::string& prefix, TableHandler handler, const std::string& help);
+
+  // Applies a TOML file; throws StartupError naming the file and the bad key.
+  void LoadFile(const std::string& path);
+
+  // Registers --config and every field's flag on `app`.
+  void AddToCli(CLI::App& app);
+  // After app.parse(): loads --config (if given), then applies the flags over it.
+  void ApplyParsedCli();
+
+  // "key = value" lines of the effective configuration, for the start-up log.
+  std::string Dump() const;
+
+ private:
+  struct Field {
+    std::string help;
+    std::function<void(const ConfigValue&, const std::string& where)> set_scalar;
+    std::function<void(const std::vector<std::string>&, const std::string& where)> set_list;
+    std::function<void(CLI::App&, const std::string& flag, const std::string& help)> add_flag;
+    std::function<void()> apply_flag;
+    std::function<std::string()> show;
+  };
+  struct Table {
+    std::string help;
+    TableHandler handler;
+    std::vector<std::string> flag_values;
+  };
+
+  void ApplyTableEntry(const std::string& key, const ConfigValue& value, const std::string& where);
+
+  std::map<std::string, Field> fields_;
+  std::map<std::string, Table> tables_;
+  std::string config_path_;
+};
+
+// Parses the command line of a process: flags, then --config, then flags over it.
+// Returns an exit code when the process should stop now (--help: 0; a bad flag or
+// config: 2, with the message on stderr), or nullopt to go on.
+std::optional<int> ParseCommandLine(CLI::App& app, ConfigRegistry& registry, int argc,
+                                    const char* const* argv);
+
+}  // namespace ddpgfd
+
+#include "common/config/config_registry_impl.h"

@@ -1,0 +1,5 @@
+ddpgfd_add_library(tools SOURCES signal_wait.cc DEPS Threads::Threads)
+
+ddpgfd_add_executable(ddpgfd-mirror SOURCES mirror_main.cc DEPS ddpgfd::bus ddpgfd::tools)
+
+install(PROGRAMS lcm-spy DESTINATION bin RENAME ddpgfd-lcm-spy)
