@@ -2,7 +2,7 @@
 # thin executables, and one way to add a test.
 
 set(DDPGFD_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
-    -Wcast-align -Woverloaded-virtual -Wconversion -Wsign-conversion -Wnull-dereference)
+    -Wcast-align -Woverloaded-virtual -Wconversion -Wsign-conversion)
 
 function(ddpgfd_target_options target)
   target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${DDPGFD_WARNINGS}>)

@@ -90,6 +90,9 @@ class Publisher {
     return status;
   }
 
+  // See RawWriter::WaitForReaders.
+  bool WaitForSubscribers(int32_t count, int64_t timeout_ms) { return writer_->WaitForReaders(count, timeout_ms); }
+
   const ChannelSpec& spec() const { return *spec_; }
 
  private:

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <chrono>
 #include <thread>
 #include <vector>
 
@@ -68,6 +69,19 @@ class DdsWriter final : public RawWriter {
       return Status::Error(Status::Code::kTransportError, "DDS " + channel_ + ": " + DdsError(rc));
     }
     return Status::Ok();
+  }
+
+  bool WaitForReaders(int32_t count, int64_t timeout_ms) override {
+    const int64_t deadline = MonotonicNs() + timeout_ms * 1'000'000;
+    while (true) {
+      dds_publication_matched_status_t status{};
+      if (dds_get_publication_matched_status(writer_, &status) == DDS_RETCODE_OK &&
+          status.current_count >= static_cast<uint32_t>(count)) {
+        return true;
+      }
+      if (MonotonicNs() >= deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
   }
 
  private:

@@ -21,6 +21,10 @@ class RawWriter {
   virtual ~RawWriter() = default;
   // May block for backpressure (DDS reliable keep-all) up to the QoS's max_blocking_ms.
   virtual Status Write(std::span<const uint8_t> payload) = 0;
+  // Waits until at least `count` readers are matched (DDS discovery), so that
+  // the first messages of a volatile channel reach them. LCM has no discovery
+  // and answers true at once. False on timeout.
+  virtual bool WaitForReaders(int32_t /*count*/, int64_t /*timeout_ms*/) { return true; }
 };
 
 // Ends a subscription when destroyed; once the destructor returns the handler

@@ -1,0 +1,74 @@
+// The mirror republishes DDS channels onto LCM, byte for byte, at a bounded
+// rate, and always lets the newest message through. Runs in a network namespace.
+#include "common/bus/mirror.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "common/error.h"
+#include "tests/support/bus_test_util.h"
+#include "tests/support/payload_hash.h"
+
+namespace ddpgfd::bus {
+namespace {
+
+using testing::Encode;
+using testing::Inbox;
+
+ddpgfd_msgs::policy_weights_t Weights(int64_t version) {
+  ddpgfd_msgs::policy_weights_t w{};
+  w.version = version;
+  w.num_values = 1000;
+  w.values.assign(1000, static_cast<float>(version));
+  return w;
+}
+
+TEST(Mirror, RepublishesDdsOnLcmAtABoundedRateAndKeepsTheNewest) {
+  Bus bus{BusConfig{}};  // the table: POLICY_WEIGHTS on DDS
+  Bus lcm_view(testing::AllOnLcmConfig());  // what lcm-spy sees
+  Inbox<ddpgfd_msgs::policy_weights_t> on_lcm;
+  auto lcm_subscription = lcm_view.Subscribe(kPolicyWeights, on_lcm.Handler());
+
+  MirrorConfig config;
+  config.channels = {"POLICY_WEIGHTS"};
+  config.max_rate_hz = 10.0;
+  Mirror mirror(bus, config);
+  auto publisher = bus.MakePublisher(kPolicyWeights);
+  ASSERT_TRUE(publisher.WaitForSubscribers(1, 10000));
+
+  // 100 versions over ~1 s: at 10 Hz at most ~11 may pass.
+  const int64_t start = MonotonicNs();
+  for (int64_t v = 1; v <= 100; ++v) {
+    ASSERT_TRUE(publisher.Publish(Weights(v)).ok());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const double elapsed_s = static_cast<double>(MonotonicNs() - start) * 1e-9;
+  ASSERT_TRUE(testing::Eventually([&] {
+    const auto m = on_lcm.Messages();
+    return !m.empty() && m.back().version == 100;
+  }, 3000)) << "the newest version must reach LCM";
+  const auto received = on_lcm.Messages();
+  EXPECT_LE(static_cast<double>(received.size()), elapsed_s * config.max_rate_hz + 2.0);
+  EXPECT_GE(received.size(), 3u);
+  for (size_t i = 1; i < received.size(); ++i) EXPECT_GT(received[i].version, received[i - 1].version);
+  EXPECT_EQ(Encode(received.back()), Encode(Weights(100)));
+
+  const MirrorStats stats = mirror.Stats("POLICY_WEIGHTS");
+  EXPECT_EQ(stats.received, 100);
+  EXPECT_EQ(stats.forwarded, static_cast<int64_t>(received.size()));
+  EXPECT_EQ(stats.received, stats.forwarded + stats.skipped);
+  EXPECT_EQ(stats.errors, 0);
+}
+
+TEST(Mirror, DefaultsToEveryDdsChannelAndRejectsLcmOnes) {
+  Bus bus{BusConfig{}};
+  Mirror all(bus, MirrorConfig{});
+  EXPECT_EQ(all.channels().size(), 6u);  // TRANSITIONS ... POLICY_WEIGHTS, BENCH_DDS
+  MirrorConfig bad;
+  bad.channels = {"ROBOT_STATE"};
+  EXPECT_THROW(Mirror(bus, bad), StartupError);
+}
+
+}  // namespace
+}  // namespace ddpgfd::bus

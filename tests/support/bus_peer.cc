@@ -1,0 +1,127 @@
+// bus_peer: the other process of the multi-process bus tests.
+//   bus_peer lcm-send --count N [--every K --pause-us U]   N bench payloads on BENCH_LCM, seq 0..N-1
+//   bus_peer dds-write --writer-id K --count N             N transition batches on TRANSITIONS
+//   bus_peer dds-weights --values N --version V            one policy_weights_t, then waits for SIGTERM
+// Prints "ready", then "done ..." (or "written <hash>") on stdout.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "common/bus/bus.h"
+#include "common/time.h"
+#include "tests/support/payload_hash.h"
+#include "tools/signal_wait.h"
+
+using namespace ddpgfd;
+
+namespace {
+
+void Say(const std::string& line) {
+  std::printf("%s\n", line.c_str());
+  std::fflush(stdout);
+}
+
+int LcmSend(int64_t count, int64_t every, int64_t pause_us) {
+  bus::Bus bus{bus::BusConfig{}};
+  auto publisher = bus.MakePublisher(bus::kBenchLcm);
+  Say("ready");
+  ddpgfd_msgs::bench_payload_t msg{};
+  msg.num_bytes = 64;
+  msg.data.assign(64, 0xab);
+  for (int64_t i = 0; i < count; ++i) {
+    msg.seq = i;
+    msg.utime = NowUtime();
+    if (!publisher.Publish(msg).ok()) return 1;
+    // Paced in bursts: LCM is best-effort UDP, and the test is about delivery,
+    // not about outrunning the receive buffer.
+    if (every > 0 && (i + 1) % every == 0) std::this_thread::sleep_for(std::chrono::microseconds(pause_us));
+  }
+  Say("done " + std::to_string(count));
+  return 0;
+}
+
+int DdsWrite(int32_t writer_id, int64_t count) {
+  bus::Bus bus{bus::BusConfig{}};
+  auto publisher = bus.MakePublisher(bus::kTransitions);
+  Say("ready");
+  if (!publisher.WaitForSubscribers(1, 20000)) {
+    Say("error no reader");
+    return 1;
+  }
+  ddpgfd_msgs::transition_batch_t batch{};
+  batch.actor_id = writer_id;
+  batch.num_transitions = 1;
+  batch.transitions.resize(1);
+  auto& t = batch.transitions[0];
+  t.obs_dim = 4;
+  t.act_dim = 2;
+  t.s.assign(4, 0.5f);
+  t.a.assign(2, -0.25f);
+  t.s_next.assign(4, 0.75f);
+  t.s_n.assign(4, 1.0f);
+  t.gamma_n = 0.97f;
+  int64_t timeouts = 0;
+  for (int64_t i = 0; i < count; ++i) {
+    batch.seq = i;
+    batch.utime = NowUtime();
+    t.episode_step = i;
+    Status s = publisher.Publish(batch);
+    // A timeout is backpressure: the same message is offered again, never skipped.
+    while (s.code() == Status::Code::kTimeout) {
+      ++timeouts;
+      s = publisher.Publish(batch);
+    }
+    if (!s.ok()) {
+      Say("error " + s.message());
+      return 1;
+    }
+  }
+  Say("done " + std::to_string(count) + " timeouts " + std::to_string(timeouts));
+  return 0;
+}
+
+int DdsWeights(int32_t values, int64_t version) {
+  bus::Bus bus{bus::BusConfig{}};
+  auto publisher = bus.MakePublisher(bus::kPolicyWeights);
+  ddpgfd_msgs::policy_weights_t w{};
+  w.utime = NowUtime();
+  w.version = version;
+  w.obs_dim = 42;
+  w.act_dim = 7;
+  w.num_layers = 1;
+  w.layer_inputs = {42};
+  w.layer_outputs = {7};
+  w.layer_activation = {ddpgfd_msgs::policy_weights_t::ACT_TANH};
+  w.num_values = values;
+  w.values.resize(static_cast<size_t>(values));
+  for (int32_t i = 0; i < values; ++i) w.values[static_cast<size_t>(i)] = static_cast<float>(i % 977) * 1e-3f;
+  if (!publisher.Publish(w).ok()) return 1;
+  Say("written " + std::to_string(testing::EncodedHash(w)) + " " + std::to_string(w.getEncodedSize()));
+  WaitForTerminationSignal();  // transient-local data lives in this writer
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bus test peer"};
+  app.require_subcommand(1);
+  int64_t count = 0, every = 0, pause_us = 0, version = 1;
+  int32_t writer_id = 0, values = 0;
+  auto* lcm_send = app.add_subcommand("lcm-send");
+  lcm_send->add_option("--count", count)->required();
+  lcm_send->add_option("--every", every);
+  lcm_send->add_option("--pause-us", pause_us);
+  auto* dds_write = app.add_subcommand("dds-write");
+  dds_write->add_option("--writer-id", writer_id)->required();
+  dds_write->add_option("--count", count)->required();
+  auto* dds_weights = app.add_subcommand("dds-weights");
+  dds_weights->add_option("--values", values)->required();
+  dds_weights->add_option("--version", version);
+  CLI11_PARSE(app, argc, argv);
+  if (lcm_send->parsed()) return LcmSend(count, every, pause_us);
+  if (dds_write->parsed()) return DdsWrite(writer_id, count);
+  return DdsWeights(values, version);
+}
