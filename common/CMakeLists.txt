@@ -1,5 +1,5 @@
 ddpgfd_add_library(common
-  SOURCES time.cc logging.cc config/config_registry.cc
+  SOURCES time.cc logging.cc config/config_registry.cc process/child_process.cc
   DEPS spdlog::spdlog CLI11::CLI11 PkgConfig::TOMLPP Threads::Threads)
 
 ddpgfd_add_library(bus

@@ -1,8 +1,3 @@
-ddpgfd_add_library(test_support
-  SOURCES support/child_process.cc
-  DEPS ddpgfd::common)
-target_compile_definitions(ddpgfd_test_support PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}")
-
 add_executable(bus_peer support/bus_peer.cc)
 ddpgfd_target_options(bus_peer)
 target_link_libraries(bus_peer PRIVATE ddpgfd::bus ddpgfd::tools)
@@ -17,7 +12,7 @@ ddpgfd_add_test(mirror_test SOURCES common/mirror_test.cc DEPS ddpgfd::bus NETNS
 
 # Multi-process tests, each in its own network namespace.
 foreach(t lcm_two_process_test dds_reliable_test dds_transient_local_test)
-  ddpgfd_add_test(${t} SOURCES integration/${t}.cc DEPS ddpgfd::bus ddpgfd::test_support NETNS
+  ddpgfd_add_test(${t} SOURCES integration/${t}.cc DEPS ddpgfd::bus NETNS
                   TIMEOUT 400 LABELS integration)
   add_dependencies(${t} bus_peer)
 endforeach()

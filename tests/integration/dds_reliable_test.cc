@@ -8,7 +8,8 @@
 
 #include "common/bus/bus.h"
 #include "tests/support/bus_test_util.h"
-#include "tests/support/child_process.h"
+#include "common/process/child_process.h"
+#include "tests/support/helper_path.h"
 
 namespace ddpgfd::bus {
 namespace {
@@ -32,9 +33,9 @@ TEST(DdsReliable, TwoWritersToASlowReaderLoseNothing) {
                           while (MonotonicNs() < until) {
                           }
                         }));
-  std::vector<std::unique_ptr<testing::ChildProcess>> writers;
+  std::vector<std::unique_ptr<ChildProcess>> writers;
   for (int id = 1; id <= 2; ++id) {
-    writers.push_back(std::make_unique<testing::ChildProcess>(std::vector<std::string>{
+    writers.push_back(std::make_unique<ChildProcess>(std::vector<std::string>{
         testing::HelperPath("bus_peer"), "dds-write", "--writer-id", std::to_string(id), "--count",
         std::to_string(kPerWriter)}));
   }

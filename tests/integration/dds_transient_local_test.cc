@@ -6,7 +6,8 @@
 
 #include "common/bus/bus.h"
 #include "tests/support/bus_test_util.h"
-#include "tests/support/child_process.h"
+#include "common/process/child_process.h"
+#include "tests/support/helper_path.h"
 #include "tests/support/payload_hash.h"
 
 namespace ddpgfd::bus {
@@ -14,7 +15,7 @@ namespace {
 
 TEST(DdsTransientLocal, LateReaderGetsTheLastWeights) {
   constexpr int32_t kValues = 80'000;  // 320 kB of floats
-  testing::ChildProcess writer({testing::HelperPath("bus_peer"), "dds-weights", "--values",
+  ChildProcess writer({testing::HelperPath("bus_peer"), "dds-weights", "--values",
                                 std::to_string(kValues), "--version", "17"});
   const auto written = writer.WaitForLine("written", 30000);
   ASSERT_TRUE(written);

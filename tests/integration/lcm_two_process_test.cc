@@ -6,7 +6,8 @@
 
 #include "common/bus/bus.h"
 #include "tests/support/bus_test_util.h"
-#include "tests/support/child_process.h"
+#include "common/process/child_process.h"
+#include "tests/support/helper_path.h"
 
 namespace ddpgfd::bus {
 namespace {
@@ -21,7 +22,7 @@ TEST(LcmTwoProcesses, TenThousandSmallMessagesAllArriveInOrder) {
                                                      std::lock_guard lock(mutex);
                                                      seqs.push_back(m.seq);
                                                    }));
-  testing::ChildProcess sender({testing::HelperPath("bus_peer"), "lcm-send", "--count", std::to_string(kCount),
+  ChildProcess sender({testing::HelperPath("bus_peer"), "lcm-send", "--count", std::to_string(kCount),
                                 "--every", "100", "--pause-us", "1000"});
   ASSERT_TRUE(sender.WaitForLine("done", 60000));
   ASSERT_EQ(sender.Wait(10000), 0);

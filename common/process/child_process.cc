@@ -1,4 +1,4 @@
-#include "tests/support/child_process.h"
+#include "common/process/child_process.h"
 
 #include <poll.h>
 #include <signal.h>
@@ -11,7 +11,7 @@
 
 #include "common/time.h"
 
-namespace ddpgfd::testing {
+namespace ddpgfd {
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv) {
   int fds[2];
@@ -88,6 +88,4 @@ std::optional<int> ChildProcess::Wait(int64_t timeout_ms) {
 
 void ChildProcess::Signal(int signal_number) { kill(pid_, signal_number); }
 
-std::string HelperPath(const std::string& name) { return std::string(DDPGFD_BINARY_DIR) + "/tests/" + name; }
-
-}  // namespace ddpgfd::testing
+}  // namespace ddpgfd

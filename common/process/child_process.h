@@ -7,10 +7,11 @@
 #include <string>
 #include <vector>
 
-namespace ddpgfd::testing {
+namespace ddpgfd {
 
-// A child process for multi-process tests: started with argv, its stdout read
-// line by line, killed (SIGKILL) if still running when this object goes.
+// A child process (multi-process tests, benchmarks, launchers): started with
+// argv, its stdout read line by line, killed (SIGKILL) if still running when
+// this object goes.
 class ChildProcess {
  public:
   explicit ChildProcess(const std::vector<std::string>& argv);  // throws std::runtime_error
@@ -34,7 +35,4 @@ class ChildProcess {
   std::optional<int> exit_status_;
 };
 
-// Absolute path of a built test helper (e.g. "bus_peer") in the build tree.
-std::string HelperPath(const std::string& name);
-
-}  // namespace ddpgfd::testing
+}  // namespace ddpgfd
