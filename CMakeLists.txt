@@ -37,6 +37,7 @@ endif()
 
 add_subdirectory(lcmtypes)
 add_subdirectory(common)
+add_subdirectory(nn)
 add_subdirectory(tools)
 add_subdirectory(bench)
 if(DDPGFD_BUILD_TESTS)

@@ -5,4 +5,6 @@ ddpgfd_add_library(common
 ddpgfd_add_library(bus
   SOURCES bus/channel_spec.cc bus/channels.cc bus/bus_config.cc bus/bus.cc
           bus/inprocess_transport.cc bus/lcm_transport.cc bus/dds_transport.cc bus/mirror.cc
-  DEPS ddpgfd::common ddpgfd::lcmtypes CycloneDDS::ddsc ddpgfd_dds_envelope)
+  DEPS ddpgfd::common ddpgfd::lcmtypes CycloneDDS::ddsc)
+# The envelope's C code is compiled once, here; only dds_transport.cc uses it.
+target_link_libraries(ddpgfd_bus PRIVATE ddpgfd_dds_envelope)

@@ -1,0 +1,139 @@
+#include "nn/mlp.h"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace ddpgfd::nn {
+
+namespace {
+
+using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+void Activate(Activation act, const Matrix& pre, Matrix& post) {
+  switch (act) {
+    case Activation::kLinear: post = pre; break;
+    case Activation::kRelu: post = pre.cwiseMax(0.0f); break;
+    case Activation::kTanh: post = pre.array().tanh(); break;
+  }
+}
+
+// delta = upstream * act'(pre), with post = act(pre) at hand.
+void ActivationGrad(Activation act, const Matrix& pre, const Matrix& post, Matrix& delta) {
+  switch (act) {
+    case Activation::kLinear: break;
+    case Activation::kRelu: delta.array() *= (pre.array() > 0.0f).cast<float>(); break;
+    case Activation::kTanh: delta.array() *= 1.0f - post.array().square(); break;
+  }
+}
+
+}  // namespace
+
+int64_t MlpSpec::num_params() const {
+  int64_t n = 0;
+  for (int l = 0; l < num_layers(); ++l) n += static_cast<int64_t>(sizes[static_cast<size_t>(l) + 1]) * (sizes[static_cast<size_t>(l)] + 1);
+  return n;
+}
+
+std::string ToString(Activation a) {
+  switch (a) {
+    case Activation::kLinear: return "linear";
+    case Activation::kRelu: return "relu";
+    case Activation::kTanh: return "tanh";
+  }
+  return "?";
+}
+
+Mlp::Mlp(MlpSpec spec, uint64_t seed) : spec_(std::move(spec)) {
+  if (spec_.sizes.size() < 2) throw std::invalid_argument("MlpSpec needs an input and an output size");
+  for (int s : spec_.sizes) {
+    if (s <= 0) throw std::invalid_argument("MlpSpec sizes must be positive");
+  }
+  params_.setZero(spec_.num_params());
+  grads_.setZero(spec_.num_params());
+  int64_t offset = 0;
+  std::mt19937_64 rng(seed);
+  for (int l = 0; l < spec_.num_layers(); ++l) {
+    const int in = spec_.sizes[static_cast<size_t>(l)], out = spec_.sizes[static_cast<size_t>(l) + 1];
+    offsets_.push_back(offset);
+    const bool last = l == spec_.num_layers() - 1;
+    // Fan-in uniform (as DDPG and PyTorch's Linear); the last layer small.
+    const float bound = last ? spec_.final_init : 1.0f / std::sqrt(static_cast<float>(in));
+    std::uniform_real_distribution<float> u(-bound, bound);
+    for (int64_t i = 0; i < static_cast<int64_t>(in) * out + out; ++i) params_[offset + i] = u(rng);
+    offset += static_cast<int64_t>(in) * out + out;
+  }
+}
+
+int64_t Mlp::BiasOffset(int l) const {
+  return WeightOffset(l) + static_cast<int64_t>(spec_.sizes[static_cast<size_t>(l)]) * spec_.sizes[static_cast<size_t>(l) + 1];
+}
+
+Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Mlp::W(int l) const {
+  return {params_.data() + WeightOffset(l), spec_.sizes[static_cast<size_t>(l) + 1], spec_.sizes[static_cast<size_t>(l)]};
+}
+
+Eigen::Map<const Vector> Mlp::b(int l) const { return {params_.data() + BiasOffset(l), spec_.sizes[static_cast<size_t>(l) + 1]}; }
+
+const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& input, MlpWorkspace& ws) const {
+  const int layers = spec_.num_layers();
+  ws.pre.resize(static_cast<size_t>(layers) + 1);
+  ws.post.resize(static_cast<size_t>(layers) + 1);
+  ws.post[0] = input;  // kept for the weight gradient of layer 1
+  for (int l = 0; l < layers; ++l) {
+    const auto i = static_cast<size_t>(l) + 1;
+    Matrix& pre = ws.pre[i];
+    pre.resize(spec_.sizes[i], input.cols());  // no-op when the shape is unchanged
+    pre.noalias() = W(l) * ws.post[i - 1];     // a = W x + b   (one GEMM per layer)
+    pre.colwise() += b(l);
+    Activate(l == layers - 1 ? spec_.output : Activation::kRelu, pre, ws.post[i]);
+  }
+  return ws.post.back();
+}
+
+void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws, bool accumulate_params) {
+  const int layers = spec_.num_layers();
+  ws.delta.resize(static_cast<size_t>(layers) + 1);
+  ws.delta.back() = output_grad;
+  for (int l = layers - 1; l >= 0; --l) {
+    const auto i = static_cast<size_t>(l) + 1;
+    Matrix& delta = ws.delta[i];
+    ActivationGrad(l == layers - 1 ? spec_.output : Activation::kRelu, ws.pre[i], ws.post[i], delta);
+    if (accumulate_params) {
+      Eigen::Map<RowMajor> dW(grads_.data() + WeightOffset(l), spec_.sizes[i], spec_.sizes[i - 1]);
+      dW.noalias() += delta * ws.post[i - 1].transpose();  // dL/dW = delta x^T
+      Eigen::Map<Vector>(grads_.data() + BiasOffset(l), spec_.sizes[i]) += delta.rowwise().sum();
+    }
+    Matrix& below = l == 0 ? ws.input_grad : ws.delta[i - 1];
+    below.resize(spec_.sizes[i - 1], delta.cols());
+    below.noalias() = W(l).transpose() * delta;  // dL/dx = W^T delta
+  }
+}
+
+void Mlp::AddL2Grad(float lambda) {
+  for (int l = 0; l < spec_.num_layers(); ++l) {
+    const int64_t n = BiasOffset(l) - WeightOffset(l);
+    grads_.segment(WeightOffset(l), n) += lambda * params_.segment(WeightOffset(l), n);
+  }
+}
+
+double Mlp::L2Norm2Half() const {
+  double sum = 0.0;
+  for (int l = 0; l < spec_.num_layers(); ++l) {
+    const int64_t n = BiasOffset(l) - WeightOffset(l);
+    sum += params_.segment(WeightOffset(l), n).cast<double>().squaredNorm();
+  }
+  return 0.5 * sum;
+}
+
+void Mlp::CopyFrom(const Mlp& other) {
+  if (!(spec_ == other.spec_)) throw std::invalid_argument("CopyFrom: different network shapes");
+  params_ = other.params_;
+}
+
+void Mlp::SoftUpdateFrom(const Mlp& other, float tau) {
+  if (!(spec_ == other.spec_)) throw std::invalid_argument("SoftUpdateFrom: different network shapes");
+  params_ = (1.0f - tau) * params_ + tau * other.params_;  // theta' <- tau theta + (1 - tau) theta'
+}
+
+}  // namespace ddpgfd::nn
