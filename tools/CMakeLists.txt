@@ -1,5 +1,7 @@
 ddpgfd_add_library(tools SOURCES signal_wait.cc DEPS Threads::Threads)
+add_subdirectory(train)
 
+ddpgfd_add_executable(ddpgfd SOURCES ddpgfd_main.cc DEPS ddpgfd::train)
 ddpgfd_add_executable(ddpgfd-mirror SOURCES mirror_main.cc DEPS ddpgfd::bus ddpgfd::tools)
 
 install(PROGRAMS lcm-spy DESTINATION bin RENAME ddpgfd-lcm-spy)

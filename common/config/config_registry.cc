@@ -170,8 +170,8 @@ std::string ConfigRegistry::Dump() const {
 }
 
 std::optional<int> ParseCommandLine(CLI::App& app, ConfigRegistry& registry, int argc,
-                                    const char* const* argv) {
-  registry.AddToCli(app);
+                                    const char* const* argv, CLI::App* register_on) {
+  registry.AddToCli(register_on != nullptr ? *register_on : app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -29,7 +29,7 @@ bool ConfigAsBool(const ConfigValue& value, const std::string& key);
 // Unknown keys and values of the wrong type fail with a StartupError naming the key.
 class ConfigRegistry {
  public:
-  // T: std::string, bool, int32_t, int64_t, double or std::vector<std::string>.
+  // T: std::string, bool, int32_t, int64_t, float, double or std::vector<std::string>.
   template <typename T>
   void Add(const std::string& key, T* field, const std::string& help);
 
@@ -73,10 +73,11 @@ class ConfigRegistry {
 };
 
 // Parses the command line of a process: flags, then --config, then flags over it.
+// The registry's flags go on `register_on` (a subcommand of `app`; default `app`).
 // Returns an exit code when the process should stop now (--help: 0; a bad flag or
 // config: 2, with the message on stderr), or nullopt to go on.
 std::optional<int> ParseCommandLine(CLI::App& app, ConfigRegistry& registry, int argc,
-                                    const char* const* argv);
+                                    const char* const* argv, CLI::App* register_on = nullptr);
 
 }  // namespace ddpgfd
 

@@ -27,8 +27,8 @@ void ConfigRegistry::Add(const std::string& key, T* field, const std::string& he
         *field = ConfigAsString(v, where);
       } else if constexpr (std::is_same_v<T, bool>) {
         *field = ConfigAsBool(v, where);
-      } else if constexpr (std::is_same_v<T, double>) {
-        *field = ConfigAsDouble(v, where);
+      } else if constexpr (std::is_floating_point_v<T>) {
+        *field = static_cast<T>(ConfigAsDouble(v, where));
       } else {
         static_assert(std::is_same_v<T, int32_t> || std::is_same_v<T, int64_t>,
                       "unsupported config field type");

@@ -1,0 +1,1 @@
+ddpgfd_add_library(actor SOURCES nstep.cc DEPS ddpgfd::replay)

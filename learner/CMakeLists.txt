@@ -1,0 +1,1 @@
+ddpgfd_add_library(learner SOURCES ddpgfd_update.cc DEPS ddpgfd::nn ddpgfd::replay ddpgfd::common)

@@ -1,0 +1,91 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nn/adam.h"
+#include "nn/mlp.h"
+#include "replay_server/transition.h"
+
+namespace ddpgfd::learner {
+
+// Hyperparameters of the DDPGfD update (paper: ../shared/seed/). The paper fixes
+// none of these except the structure; defaults are what the built-in task was
+// measured to learn with (docs/RESULTS.md).
+struct DdpgfdConfig {
+  int obs_dim = 0;
+  int act_dim = 0;
+  std::vector<int> actor_hidden{64, 64};
+  std::vector<int> critic_hidden{64, 64};
+  float actor_lr = 1e-3f;
+  float critic_lr = 1e-3f;
+  float gamma = 0.97f;
+  float lambda1 = 1.0f;    // weight of the n-step loss L_n
+  float lambda2 = 1e-5f;   // L2 regularisation of both networks
+  float lambda3 = 1.0f;    // weight of |grad_a Q|^2 in the priority
+  float eps = 1e-3f;       // priority floor of every transition
+  float eps_demo = 0.1f;   // extra priority of demonstrations
+  int target_period = 100; // N': replace target networks every N' updates (hard)
+  float tau = 0.0f;        // > 0: soft updates theta' <- tau theta + (1 - tau) theta' every update instead
+  bool use_n_step = true;  // false: L1 only (ablation)
+  uint64_t seed = 1;
+
+  void Validate() const;  // throws StartupError naming the field
+};
+
+// Named metrics of one update.
+struct UpdateMetrics {
+  double critic_loss = 0;   // L1 + lambda1 Ln + lambda2 L2reg (IS-weighted batch means)
+  double l1 = 0, ln = 0;
+  double actor_loss = 0;    // -mean Q(s, pi(s)) + lambda2 L2reg
+  double mean_q = 0;        // mean Q(s, a)
+  double mean_abs_td = 0;   // mean |delta_1|
+  double demo_fraction = 0; // share of demonstrations in the batch
+};
+
+// The actor and critic, their target networks and optimisers, and the DDPGfD
+// update. The critic sees [s; a] at its input; the actor ends in tanh (actions
+// in [-1, 1]).
+class DdpgfdLearner {
+ public:
+  explicit DdpgfdLearner(DdpgfdConfig config);
+
+  // One update on a minibatch (weights in batch.weight). Writes one new priority
+  // per item: delta_1^2 + lambda3 |grad_a Q(s, pi(s))|^2 + eps (+ eps_demo).
+  UpdateMetrics Update(const replay::TransitionBatch& batch, std::vector<double>* priorities);
+
+  // Supervised imitation step (the behaviour-cloning baseline): L2 between
+  // pi(s) and the batch actions, + lambda2 L2reg. Returns the loss.
+  double BehaviourCloningStep(const replay::TransitionBatch& batch);
+
+  // pi(s) for one observation.
+  void Act(const float* obs, float* action);
+
+  const nn::Mlp& actor() const { return actor_; }
+  const nn::Mlp& critic() const { return critic_; }
+  nn::Mlp& mutable_actor() { return actor_; }
+  nn::Mlp& mutable_critic() { return critic_; }
+  const nn::Mlp& target_actor() const { return target_actor_; }
+  const nn::Mlp& target_critic() const { return target_critic_; }
+  const nn::Adam& actor_optimizer() const { return actor_adam_; }
+  const nn::Adam& critic_optimizer() const { return critic_adam_; }
+  int64_t updates() const { return updates_; }
+  const DdpgfdConfig& config() const { return config_; }
+
+  // Network specs this config builds.
+  static nn::MlpSpec ActorSpec(const DdpgfdConfig& c);
+  static nn::MlpSpec CriticSpec(const DdpgfdConfig& c);
+
+ private:
+  DdpgfdConfig config_;
+  nn::Mlp actor_, critic_, target_actor_, target_critic_;
+  nn::Adam actor_adam_, critic_adam_;
+  int64_t updates_ = 0;
+  // Workspaces: reused every update, so steady-state updates allocate nothing.
+  nn::MlpWorkspace actor_ws_, critic_ws_, target_actor_ws_, target_critic_ws_, act_ws_;
+  nn::Matrix critic_in_, target_in_, dq_, dpi_;
+  nn::Vector target_q1_, target_qn_, td1_, tdn_;
+};
+
+}  // namespace ddpgfd::learner

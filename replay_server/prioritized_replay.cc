@@ -1,0 +1,175 @@
+#include "replay_server/prioritized_replay.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/error.h"
+
+namespace ddpgfd::replay {
+
+void ReplayConfig::Validate() const {
+  if (obs_dim <= 0) throw StartupError("replay.obs_dim: must be > 0");
+  if (act_dim <= 0) throw StartupError("replay.act_dim: must be > 0");
+  if (capacity < 1) throw StartupError("replay.capacity: must be >= 1");
+  if (demo_capacity < 0) throw StartupError("replay.demo_capacity: must be >= 0");
+  if (!(alpha >= 0.0 && alpha <= 1.0)) throw StartupError("replay.alpha: must be in [0, 1]");
+  if (!(initial_priority > 0.0)) throw StartupError("replay.initial_priority: must be > 0");
+  if (!(min_priority > 0.0)) throw StartupError("replay.min_priority: must be > 0");
+}
+
+PrioritizedReplay::PrioritizedReplay(ReplayConfig config)
+    : config_((config.Validate(), config)),
+      tree_(config_.demo_capacity + config_.capacity),
+      generation_(static_cast<size_t>(config_.demo_capacity + config_.capacity), -1),
+      max_priority_(config_.initial_priority) {
+  const auto slots = static_cast<size_t>(config_.demo_capacity + config_.capacity);
+  const auto obs = static_cast<size_t>(config_.obs_dim), act = static_cast<size_t>(config_.act_dim);
+  s_.resize(slots * obs);
+  s_next_.resize(slots * obs);
+  s_n_.resize(slots * obs);
+  a_.resize(slots * act);
+  r_.resize(slots);
+  n_step_return_.resize(slots);
+  gamma_n_.resize(slots);
+  done_.resize(slots);
+  n_step_done_.resize(slots);
+  is_demo_.resize(slots);
+}
+
+ReplayKey PrioritizedReplay::Write(int64_t slot, const Transition& t) {
+  const auto obs = static_cast<size_t>(config_.obs_dim), act = static_cast<size_t>(config_.act_dim);
+  if (t.s.size() != obs || t.s_next.size() != obs || t.s_n.size() != obs || t.a.size() != act) {
+    throw std::invalid_argument("replay: transition dimensions do not match the replay's");
+  }
+  const auto i = static_cast<size_t>(slot);
+  std::copy(t.s.begin(), t.s.end(), s_.begin() + static_cast<std::ptrdiff_t>(i * obs));
+  std::copy(t.s_next.begin(), t.s_next.end(), s_next_.begin() + static_cast<std::ptrdiff_t>(i * obs));
+  std::copy(t.s_n.begin(), t.s_n.end(), s_n_.begin() + static_cast<std::ptrdiff_t>(i * obs));
+  std::copy(t.a.begin(), t.a.end(), a_.begin() + static_cast<std::ptrdiff_t>(i * act));
+  r_[i] = t.r;
+  n_step_return_[i] = t.n_step_return;
+  gamma_n_[i] = t.gamma_n;
+  done_[i] = t.done;
+  n_step_done_[i] = t.n_step_done;
+  is_demo_[i] = t.is_demo;
+  ++generation_[i];
+  SetPriority(slot, max_priority_);  // new items at the current max priority
+  return {slot, generation_[i]};
+}
+
+void PrioritizedReplay::SetPriority(int64_t slot, double priority) {
+  tree_.Set(slot, std::pow(std::max(priority, config_.min_priority), config_.alpha));
+  if (++writes_since_rebuild_ >= config_.rebuild_every) {
+    tree_.Rebuild();  // incremental sums drift; recompute from the leaves
+    writes_since_rebuild_ = 0;
+  }
+}
+
+std::optional<ReplayKey> PrioritizedReplay::AddDemo(const Transition& t) {
+  std::lock_guard lock(mutex_);
+  if (num_demos_ >= config_.demo_capacity) return std::nullopt;
+  const ReplayKey key = Write(num_demos_, t);
+  ++num_demos_;
+  ++counters_.demos;
+  return key;
+}
+
+ReplayKey PrioritizedReplay::Add(const Transition& t) {
+  std::lock_guard lock(mutex_);
+  const ReplayKey key = Write(config_.demo_capacity + next_agent_, t);
+  next_agent_ = (next_agent_ + 1) % config_.capacity;
+  num_agent_ = std::min(num_agent_ + 1, config_.capacity);
+  ++counters_.inserted;
+  return key;
+}
+
+void PrioritizedReplay::CopyOut(int64_t slot, int column, TransitionBatch& batch) const {
+  const auto i = static_cast<size_t>(slot);
+  const auto obs = config_.obs_dim, act = config_.act_dim;
+  batch.s.col(column) = Eigen::Map<const nn::Vector>(s_.data() + i * static_cast<size_t>(obs), obs);
+  batch.s_next.col(column) = Eigen::Map<const nn::Vector>(s_next_.data() + i * static_cast<size_t>(obs), obs);
+  batch.s_n.col(column) = Eigen::Map<const nn::Vector>(s_n_.data() + i * static_cast<size_t>(obs), obs);
+  batch.a.col(column) = Eigen::Map<const nn::Vector>(a_.data() + i * static_cast<size_t>(act), act);
+  batch.r[column] = r_[i];
+  batch.n_step_return[column] = n_step_return_[i];
+  batch.gamma_n[column] = gamma_n_[i];
+  batch.done[column] = done_[i];
+  batch.n_step_done[column] = n_step_done_[i];
+  batch.is_demo[column] = is_demo_[i];
+}
+
+bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng, ReplaySample& out,
+                               bool demos_only) {
+  std::lock_guard lock(mutex_);
+  const int64_t n_items = demos_only ? num_demos_ : num_demos_ + num_agent_;
+  if (n_items == 0 || batch_size <= 0) return false;
+  const double total = demos_only ? tree_.PrefixSum(num_demos_) : tree_.Total();
+  if (!(total > 0.0)) return false;
+  out.keys.resize(static_cast<size_t>(batch_size));
+  out.probabilities.resize(static_cast<size_t>(batch_size));
+  out.batch.Resize(config_.obs_dim, config_.act_dim, batch_size);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double segment = total / batch_size;
+  double max_weight = 0.0;
+  for (int i = 0; i < batch_size; ++i) {
+    // Stratified: one draw from each of batch_size equal slices of the mass.
+    const double target = (i + unit(rng)) * segment;
+    int64_t slot = tree_.Find(std::min(target, total * (1.0 - 1e-12)));
+    if (demos_only && slot >= num_demos_) slot = num_demos_ - 1;  // rounding at the region edge
+    const double p = tree_.Get(slot) / total;                          // P(i)
+    const double w = std::pow(static_cast<double>(n_items) * p, -beta);  // (N P(i))^-beta
+    max_weight = std::max(max_weight, w);
+    out.keys[static_cast<size_t>(i)] = {slot, generation_[static_cast<size_t>(slot)]};
+    out.probabilities[static_cast<size_t>(i)] = p;
+    out.batch.weight[i] = static_cast<float>(w);
+    CopyOut(slot, i, out.batch);
+  }
+  out.batch.weight /= static_cast<float>(max_weight);  // normalised by the largest
+  counters_.sampled += batch_size;
+  return true;
+}
+
+PrioritizedReplay::UpdateResult PrioritizedReplay::UpdatePriority(ReplayKey key, double priority) {
+  std::lock_guard lock(mutex_);
+  if (!std::isfinite(priority) || priority < 0.0) {
+    ++counters_.rejected_priorities;
+    return UpdateResult::kRejected;
+  }
+  if (key.slot < 0 || key.slot >= static_cast<int64_t>(generation_.size()) ||
+      generation_[static_cast<size_t>(key.slot)] != key.generation || key.generation < 0) {
+    ++counters_.stale_updates;
+    return UpdateResult::kStale;
+  }
+  SetPriority(key.slot, priority);
+  max_priority_ = std::max(max_priority_, priority);
+  ++counters_.priority_updates;
+  return UpdateResult::kApplied;
+}
+
+int64_t PrioritizedReplay::size() const {
+  std::lock_guard lock(mutex_);
+  return num_demos_ + num_agent_;
+}
+
+int64_t PrioritizedReplay::num_demos() const {
+  std::lock_guard lock(mutex_);
+  return num_demos_;
+}
+
+double PrioritizedReplay::max_priority() const {
+  std::lock_guard lock(mutex_);
+  return max_priority_;
+}
+
+ReplayCounters PrioritizedReplay::counters() const {
+  std::lock_guard lock(mutex_);
+  return counters_;
+}
+
+double PrioritizedReplay::Probability(int64_t slot) const {
+  std::lock_guard lock(mutex_);
+  return tree_.Total() > 0.0 ? tree_.Get(slot) / tree_.Total() : 0.0;
+}
+
+}  // namespace ddpgfd::replay

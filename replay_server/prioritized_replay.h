@@ -1,0 +1,99 @@
+#pragma once
+
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "replay_server/sum_tree.h"
+#include "replay_server/transition.h"
+
+namespace ddpgfd::replay {
+
+struct ReplayConfig {
+  int obs_dim = 0;
+  int act_dim = 0;
+  int64_t capacity = 1'000'000;    // agent region (FIFO)
+  int64_t demo_capacity = 10'000;  // demonstration region (never evicted)
+  double alpha = 0.3;              // P(i) = p_i^alpha / sum_k p_k^alpha
+  double initial_priority = 1.0;   // max priority before any update
+  double min_priority = 1e-8;      // a zero priority is stored as this (never unsampleable)
+  int64_t rebuild_every = 1'000'000;  // tree writes between Rebuild()s (drift)
+
+  void Validate() const;  // throws StartupError naming the field
+};
+
+// Address of an item: a priority update for a slot that has since been
+// overwritten (another generation) is ignored.
+struct ReplayKey {
+  int64_t slot = -1;
+  int64_t generation = -1;
+  bool operator==(const ReplayKey&) const = default;
+};
+
+struct ReplaySample {
+  std::vector<ReplayKey> keys;
+  std::vector<double> probabilities;  // P(i)
+  TransitionBatch batch;              // batch.weight = (N P(i))^-beta / max
+};
+
+struct ReplayCounters {
+  int64_t inserted = 0;              // agent transitions
+  int64_t demos = 0;
+  int64_t sampled = 0;               // items
+  int64_t priority_updates = 0;      // applied
+  int64_t stale_updates = 0;         // for overwritten or unknown slots: ignored
+  int64_t rejected_priorities = 0;   // NaN, infinite or negative: ignored
+};
+
+// Prioritized replay with a permanent demonstration region and a FIFO agent
+// region (DDPGfD). New items enter at the current max priority. All calls are
+// serialised by one mutex, so one inserter, one sampler and one updater (and
+// more) may run at once.
+class PrioritizedReplay {
+ public:
+  explicit PrioritizedReplay(ReplayConfig config);
+
+  // nullopt when the demonstration region is full.
+  std::optional<ReplayKey> AddDemo(const Transition& t);
+  // Overwrites the oldest agent item once the region is full.
+  ReplayKey Add(const Transition& t);
+
+  // batch_size items, stratified over [0, total) (or over the demonstrations
+  // only); false when there is nothing to sample.
+  bool Sample(int batch_size, double beta, std::mt19937_64& rng, ReplaySample& out, bool demos_only = false);
+
+  enum class UpdateResult { kApplied, kStale, kRejected };
+  UpdateResult UpdatePriority(ReplayKey key, double priority);
+
+  int64_t size() const;
+  int64_t num_demos() const;
+  double max_priority() const;
+  ReplayCounters counters() const;
+  // P(i) of the item in `slot` right now (tests and diagnostics).
+  double Probability(int64_t slot) const;
+  const ReplayConfig& config() const { return config_; }
+
+ private:
+  ReplayKey Write(int64_t slot, const Transition& t);
+  void SetPriority(int64_t slot, double priority);
+  void CopyOut(int64_t slot, int column, TransitionBatch& batch) const;
+
+  ReplayConfig config_;
+  mutable std::mutex mutex_;
+  SumTree tree_;  // leaves hold p_i^alpha; demos in [0, demo_capacity)
+  std::vector<int64_t> generation_;
+  int64_t num_demos_ = 0;
+  int64_t num_agent_ = 0;
+  int64_t next_agent_ = 0;  // FIFO cursor within the agent region
+  double max_priority_;
+  int64_t writes_since_rebuild_ = 0;
+  ReplayCounters counters_;
+  // Flat storage, slot-major.
+  std::vector<float> s_, a_, s_next_, s_n_;
+  std::vector<float> r_, n_step_return_, gamma_n_;
+  std::vector<uint8_t> done_, n_step_done_, is_demo_;
+};
+
+}  // namespace ddpgfd::replay

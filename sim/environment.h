@@ -1,0 +1,43 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace ddpgfd::sim {
+
+struct StepResult {
+  std::vector<float> obs;
+  float sparse_reward = 0.0f;  // the paper's: +10 at the goal, else 0
+  float shaped_reward = 0.0f;  // in [0, 1], rises towards the goal
+  bool terminated = false;     // goal reached: the episode ends, no bootstrap
+  bool truncated = false;      // time limit: the episode ends, bootstrap
+  bool success = false;
+};
+
+// A task the actor runs: continuous actions in [-1, 1]^act_dim.
+class Environment {
+ public:
+  virtual ~Environment() = default;
+  virtual std::string name() const = 0;
+  virtual int obs_dim() const = 0;
+  virtual int act_dim() const = 0;
+  virtual int max_steps() const = 0;
+  virtual std::vector<float> Reset(uint64_t seed) = 0;
+  virtual StepResult Step(const std::vector<float>& action) = 0;
+};
+
+// A scripted demonstrator for a task: acts from the true state, imperfectly.
+class Demonstrator {
+ public:
+  virtual ~Demonstrator() = default;
+  virtual void Reset(uint64_t seed) = 0;
+  virtual std::vector<float> Act(const std::vector<float>& obs) = 0;
+};
+
+// "slot" (no MuJoCo); throws StartupError naming --task for an unknown name.
+std::unique_ptr<Environment> MakeEnvironment(const std::string& task);
+std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task);
+
+}  // namespace ddpgfd::sim

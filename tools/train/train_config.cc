@@ -1,0 +1,56 @@
+#include "tools/train/train_config.h"
+
+#include "common/error.h"
+
+namespace ddpgfd::train {
+
+void TrainConfig::Validate() const {
+  if (seed < 0) throw StartupError("--seed: must be >= 0");
+  if (reward != "sparse" && reward != "shaped") throw StartupError("--reward: '" + reward + "' is not sparse or shaped");
+  if (algo != "ddpgfd" && algo != "bc") throw StartupError("--algo: '" + algo + "' is not ddpgfd or bc");
+  if (demos < 0 || demos > 100000) throw StartupError("--demos: must be in [0, 100000]");
+  if (algo == "bc" && demos == 0) throw StartupError("--algo bc needs demonstrations (--demos > 0)");
+  if (env_steps < 1) throw StartupError("--env-steps: must be >= 1");
+  if (updates_per_step < 0 || updates_per_step > 1000) throw StartupError("--updates-per-step: must be in [0, 1000]");
+  if (batch < 1 || batch > 65536) throw StartupError("--batch: must be in [1, 65536]");
+  if (n_step < 1 || n_step > 1000) throw StartupError("--n-step: must be in [1, 1000]");
+  if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("--noise: must be in [0, 10]");
+  if (pretrain_updates < 0) throw StartupError("--pretrain-updates: must be >= 0");
+  if (!(beta >= 0.0 && beta <= 1.0)) throw StartupError("--beta: must be in [0, 1]");
+  if (eval_every < 1) throw StartupError("--eval-every: must be >= 1");
+  if (eval_episodes < 1) throw StartupError("--eval-episodes: must be >= 1");
+  if (final_eval_episodes < 1) throw StartupError("--final-eval-episodes: must be >= 1");
+}
+
+void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
+  r.Add("task", &c.task, "task to train (slot)");
+  r.Add("reward", &c.reward, "sparse | shaped");
+  r.Add("algo", &c.algo, "ddpgfd | bc");
+  r.Add("demos", &c.demos, "number of scripted demonstrations");
+  r.Add("seed", &c.seed, "random seed");
+  r.Add("out", &c.out, "output directory: curve.csv, summary.json, policy.nn, curve.png");
+  r.Add("env-steps", &c.env_steps, "environment steps to train for");
+  r.Add("updates-per-step", &c.updates_per_step, "learning updates per environment step");
+  r.Add("batch", &c.batch, "minibatch size");
+  r.Add("n-step", &c.n_step, "n of the n-step return");
+  r.Add("noise", &c.noise, "std of the Gaussian action noise");
+  r.Add("pretrain-updates", &c.pretrain_updates, "demonstration-only updates before acting");
+  r.Add("beta", &c.beta, "importance-sampling exponent");
+  r.Add("eval-every", &c.eval_every, "env steps between evaluations (curve points)");
+  r.Add("eval-episodes", &c.eval_episodes, "episodes per curve point");
+  r.Add("final-eval-episodes", &c.final_eval_episodes, "episodes of the final evaluation");
+  r.Add("learner.actor_lr", &c.learner.actor_lr, "actor learning rate");
+  r.Add("learner.critic_lr", &c.learner.critic_lr, "critic learning rate");
+  r.Add("learner.gamma", &c.learner.gamma, "discount");
+  r.Add("learner.lambda1", &c.learner.lambda1, "weight of the n-step loss");
+  r.Add("learner.lambda2", &c.learner.lambda2, "L2 regularisation");
+  r.Add("learner.lambda3", &c.learner.lambda3, "weight of |grad_a Q|^2 in the priority");
+  r.Add("learner.eps", &c.learner.eps, "priority epsilon");
+  r.Add("learner.eps_demo", &c.learner.eps_demo, "extra priority of demonstrations");
+  r.Add("learner.target_period", &c.learner.target_period, "N': updates between target replacements");
+  r.Add("learner.tau", &c.learner.tau, "soft target update rate (0: hard every N')");
+  r.Add("replay.capacity", &c.replay.capacity, "agent transitions kept (FIFO)");
+  r.Add("replay.alpha", &c.replay.alpha, "priority exponent");
+}
+
+}  // namespace ddpgfd::train

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/config/config_registry.h"
+#include "learner/ddpgfd_update.h"
+#include "replay_server/prioritized_replay.h"
+
+namespace ddpgfd::train {
+
+// `ddpgfd train` settings. Defaults: the built-in slot task learned under a
+// minute on this machine (docs/RESULTS.md).
+struct TrainConfig {
+  std::string task = "slot";
+  std::string reward = "sparse";    // sparse | shaped: the reward that trains
+  std::string algo = "ddpgfd";      // ddpgfd (DDPG when demos = 0) | bc (behaviour cloning)
+  int32_t demos = 10;               // scripted demonstrations loaded before training
+  int64_t seed = 1;
+  int64_t env_steps = 3000;
+  int32_t updates_per_step = 20;    // learning updates per environment step (paper: 40)
+  int32_t batch = 64;
+  int32_t n_step = 10;
+  double noise = 0.3;               // std of the Gaussian action noise
+  int32_t pretrain_updates = 500;   // demonstration-only updates before acting
+  double beta = 1.0;                // importance-sampling exponent
+  int64_t eval_every = 250;         // env steps between curve points
+  int32_t eval_episodes = 20;
+  int32_t final_eval_episodes = 50;
+  std::string out;                  // output directory ("" = write nothing)
+  learner::DdpgfdConfig learner;
+  replay::ReplayConfig replay;
+
+  void Validate() const;  // throws StartupError naming the field
+};
+
+// Declares the fields for flags and TOML: top-level keys are the flags of
+// `ddpgfd train` (env-steps = 3000 / --env-steps 3000), plus [learner] and [replay].
+void RegisterTrainConfig(ConfigRegistry& registry, TrainConfig& config);
+
+}  // namespace ddpgfd::train
