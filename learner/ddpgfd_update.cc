@@ -57,6 +57,11 @@ DdpgfdLearner::DdpgfdLearner(DdpgfdConfig config)
       actor_adam_(actor_.params().size(), {config_.actor_lr}),
       critic_adam_(critic_.params().size(), {config_.critic_lr}) {}
 
+void DdpgfdLearner::SyncTargets() {
+  target_actor_.CopyFrom(actor_);
+  target_critic_.CopyFrom(critic_);
+}
+
 void DdpgfdLearner::Act(const float* obs, float* action) {
   const auto& out = actor_.Forward(Eigen::Map<const nn::Matrix>(obs, config_.obs_dim, 1), act_ws_);
   for (int i = 0; i < config_.act_dim; ++i) action[i] = out(i, 0);

@@ -59,6 +59,9 @@ class DdpgfdLearner {
   // pi(s) and the batch actions, + lambda2 L2reg. Returns the loss.
   double BehaviourCloningStep(const replay::TransitionBatch& batch);
 
+  // Targets := online networks (after loading or editing parameters).
+  void SyncTargets();
+
   // pi(s) for one observation.
   void Act(const float* obs, float* action);
 

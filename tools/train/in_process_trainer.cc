@@ -95,8 +95,8 @@ void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner
                         << "set xlabel 'environment steps'\nset ylabel 'success rate / shaped reward'\n"
                         << "set yrange [0:1.05]\nset grid\nset title noenhanced\nset title '" << c.algo << (c.demos ? "" : " (no demos)")
                         << " on " << c.task << ", " << c.reward << " reward, seed " << c.seed << "'\n"
-                        << "plot '" << c.out << "/curve.csv' every ::1 using 1:2 with linespoints lw 2 title 'success rate', "
-                        << "'' every ::1 using 1:4 with lines title 'shaped reward at episode end'\n";
+                        << "plot '" << c.out << "/curve.csv' skip 1 using 1:2 with linespoints lw 2 title 'success rate', "
+                        << "'' skip 1 using 1:4 with lines title 'shaped reward at episode end'\n";
   if (std::system(("gnuplot '" + script + "' 2>/dev/null").c_str()) != 0) {
     std::fprintf(stderr, "warning: gnuplot failed; no curve.png (scripts/setup installs gnuplot-nox)\n");
   }

@@ -1,0 +1,164 @@
+// The DDPGfD update on a hand-computed batch: losses, gradients and priorities
+// exactly as the paper's formulas give them; target networks on schedule.
+#include "learner/ddpgfd_update.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace ddpgfd::learner {
+namespace {
+
+// Linear critic Q(s, a) = w1 s + w2 a + b and actor pi(s) = tanh(u s + c): small
+// enough to compute every quantity by hand.
+constexpr double kW1 = 1.0, kW2 = 2.0, kB = 0.5, kU = 0.5, kC = 0.1;
+
+DdpgfdConfig HandConfig() {
+  DdpgfdConfig c;
+  c.obs_dim = 1;
+  c.act_dim = 1;
+  c.actor_hidden = {};
+  c.critic_hidden = {};
+  c.gamma = 0.9f;
+  c.lambda1 = 1.0f;
+  c.lambda2 = 0.01f;
+  c.lambda3 = 1.0f;
+  c.eps = 1e-3f;
+  c.eps_demo = 0.1f;
+  c.target_period = 2;
+  return c;
+}
+
+void SetHandParams(DdpgfdLearner& l) {
+  l.mutable_actor().params() << static_cast<float>(kU), static_cast<float>(kC);
+  l.mutable_critic().params() << static_cast<float>(kW1), static_cast<float>(kW2), static_cast<float>(kB);
+  l.SyncTargets();
+}
+
+replay::TransitionBatch HandBatch() {
+  replay::TransitionBatch b;
+  b.Resize(1, 1, 2);
+  // item 0: a demonstration mid-episode; item 1: an agent step that reached the goal.
+  b.s << 1.0f, -1.0f;
+  b.a << 0.2f, -0.4f;
+  b.r << 0.0f, 10.0f;
+  b.s_next << 2.0f, 0.0f;
+  b.done << 0.0f, 1.0f;
+  b.n_step_return << 0.5f, 10.0f;
+  b.s_n << 3.0f, 0.0f;
+  b.gamma_n << 0.5f, 0.25f;
+  b.n_step_done << 0.0f, 1.0f;
+  b.is_demo << 1.0f, 0.0f;
+  b.weight << 1.0f, 0.5f;
+  return b;
+}
+
+double Pi(double s) { return std::tanh(kU * s + kC); }
+double Q(double s, double a) { return kW1 * s + kW2 * a + kB; }
+
+TEST(DdpgfdUpdate, HandComputedLossesGradientsAndPriorities) {
+  DdpgfdLearner learner(HandConfig());
+  SetHandParams(learner);
+  const auto batch = HandBatch();
+  std::vector<double> priorities;
+  const UpdateMetrics m = learner.Update(batch, &priorities);
+
+  const double gamma = 0.9, s[] = {1, -1}, a[] = {0.2, -0.4}, r[] = {0, 10}, s1[] = {2, 0}, done[] = {0, 1},
+               rn[] = {0.5, 10}, sn[] = {3, 0}, gn[] = {0.5, 0.25}, nd[] = {0, 1}, w[] = {1, 0.5}, demo[] = {1, 0};
+  double l1 = 0, ln = 0, dw1 = 0, dw2 = 0, db = 0, actor_q = 0, du = 0, dc = 0, abs_td = 0, mean_q = 0;
+  double td[2];
+  for (int i = 0; i < 2; ++i) {
+    const double y1 = r[i] + gamma * (1 - done[i]) * Q(s1[i], Pi(s1[i]));  // R_1
+    const double yn = rn[i] + gn[i] * (1 - nd[i]) * Q(sn[i], Pi(sn[i]));  // R_n
+    const double q = Q(s[i], a[i]);
+    td[i] = y1 - q;
+    const double dn = yn - q;
+    l1 += w[i] * td[i] * td[i] / 2;             // L1 = mean w (R_1 - Q)^2
+    ln += 0.5 * w[i] * dn * dn / 2;             // Ln = mean w 1/2 (R_n - Q)^2
+    const double dq = (-2 * w[i] * td[i] - w[i] * dn) / 2;  // dL/dQ_i
+    dw1 += dq * s[i];
+    dw2 += dq * a[i];
+    db += dq;
+    actor_q += Q(s[i], Pi(s[i])) / 2;
+    const double dpi = -kW2 / 2 * (1 - Pi(s[i]) * Pi(s[i]));  // d(-mean Q)/d(pre-tanh)
+    du += dpi * s[i];
+    dc += dpi;
+    abs_td += std::abs(td[i]) / 2;
+    mean_q += q / 2;
+  }
+  const double l2_critic = 0.5 * (kW1 * kW1 + kW2 * kW2), l2_actor = 0.5 * kU * kU;
+  EXPECT_NEAR(m.l1, l1, 1e-4);
+  EXPECT_NEAR(m.ln, ln, 1e-4);
+  EXPECT_NEAR(m.critic_loss, l1 + ln + 0.01 * l2_critic, 1e-4);
+  EXPECT_NEAR(m.actor_loss, -actor_q + 0.01 * l2_actor, 1e-5);
+  EXPECT_NEAR(m.mean_abs_td, abs_td, 1e-5);
+  EXPECT_NEAR(m.mean_q, mean_q, 1e-5);
+  EXPECT_DOUBLE_EQ(m.demo_fraction, 0.5);
+  // Gradients of this update (Adam leaves them in grads()).
+  const auto& gc = learner.mutable_critic().grads();
+  EXPECT_NEAR(gc[0], dw1 + 0.01 * kW1, 1e-4);
+  EXPECT_NEAR(gc[1], dw2 + 0.01 * kW2, 1e-4);
+  EXPECT_NEAR(gc[2], db, 1e-4);  // biases carry no L2
+  const auto& ga = learner.mutable_actor().grads();
+  EXPECT_NEAR(ga[0], du + 0.01 * kU, 1e-5);
+  EXPECT_NEAR(ga[1], dc, 1e-5);
+  // p_i = delta_1^2 + lambda3 |grad_a Q|^2 + eps + eps_D (demos); grad_a Q = w2.
+  ASSERT_EQ(priorities.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(priorities[static_cast<size_t>(i)], td[i] * td[i] + kW2 * kW2 + 1e-3 + 0.1 * demo[i], 1e-3) << i;
+  }
+  // Adam's first step moves each parameter by lr against its gradient's sign.
+  EXPECT_NEAR(learner.critic().params()[0], kW1 - 1e-3 * (gc[0] > 0 ? 1 : -1), 1e-6);
+}
+
+TEST(DdpgfdUpdate, TargetsReplacedEveryNPrimeUpdates) {
+  DdpgfdLearner learner(HandConfig());  // N' = 2
+  SetHandParams(learner);
+  const auto batch = HandBatch();
+  const nn::Vector initial = learner.target_critic().params();
+  learner.Update(batch, nullptr);
+  EXPECT_EQ(learner.target_critic().params(), initial);  // not yet
+  EXPECT_NE(learner.critic().params(), initial);
+  learner.Update(batch, nullptr);
+  EXPECT_EQ(learner.target_critic().params(), learner.critic().params());
+  EXPECT_EQ(learner.target_actor().params(), learner.actor().params());
+}
+
+TEST(DdpgfdUpdate, SoftTargetsMoveByTau) {
+  DdpgfdConfig c = HandConfig();
+  c.tau = 0.25f;
+  DdpgfdLearner learner(c);
+  SetHandParams(learner);
+  const nn::Vector before = learner.target_critic().params();
+  learner.Update(HandBatch(), nullptr);
+  const nn::Vector expected = 0.75f * before + 0.25f * learner.critic().params();
+  EXPECT_TRUE(learner.target_critic().params().isApprox(expected, 1e-6f));
+}
+
+TEST(DdpgfdUpdate, TerminalStatesDoNotBootstrap) {
+  DdpgfdConfig c = HandConfig();
+  c.lambda2 = 0.0f;
+  DdpgfdLearner learner(c);
+  SetHandParams(learner);
+  auto batch = HandBatch();
+  // Only item 1 (terminal in both returns) matters: its targets are just r and R_n.
+  batch.weight << 0.0f, 1.0f;
+  const UpdateMetrics m = learner.Update(batch, nullptr);
+  const double q = Q(-1, -0.4);
+  EXPECT_NEAR(m.l1, (10 - q) * (10 - q) / 2, 1e-4);
+  EXPECT_NEAR(m.ln, 0.5 * (10 - q) * (10 - q) / 2, 1e-4);
+}
+
+TEST(DdpgfdConfig, BadValuesNameTheField) {
+  DdpgfdConfig c = HandConfig();
+  c.gamma = 1.5f;
+  try {
+    c.Validate();
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.gamma"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace ddpgfd::learner

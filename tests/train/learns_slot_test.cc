@@ -1,0 +1,81 @@
+// Fixed seed, well under 60 s: DDPGfD from 10 demonstrations solves the
+// built-in slot task (>= 90% of 50 evaluation episodes) and DDPG without
+// demonstrations, same budget, stays far below.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "tools/train/in_process_trainer.h"
+
+namespace ddpgfd::train {
+namespace {
+
+TrainConfig Budget() {
+  TrainConfig c;
+  c.seed = 1;
+  c.env_steps = 1000;
+  c.eval_every = 500;
+  c.eval_episodes = 10;
+  c.final_eval_episodes = 50;
+  return c;
+}
+
+TEST(LearnsSlot, DdpgfdSucceedsAndDdpgDoesNot) {
+  TrainConfig fd = Budget();
+  fd.demos = 10;
+  const TrainResult with_demos = Train(fd);
+  TrainConfig ddpg = Budget();
+  ddpg.demos = 0;
+  const TrainResult without = Train(ddpg);
+  std::cout << "DDPGfD " << with_demos.final_eval.success_rate << " in " << with_demos.wall_s << " s, DDPG "
+            << without.final_eval.success_rate << " in " << without.wall_s << " s\n";
+  EXPECT_GE(with_demos.demo_success, 0.9);
+  EXPECT_GE(with_demos.final_eval.success_rate, 0.9);
+  EXPECT_LE(without.final_eval.success_rate, with_demos.final_eval.success_rate - 0.5);
+  EXPECT_EQ(with_demos.env_steps, 1000);
+  EXPECT_EQ(with_demos.updates, fd.pretrain_updates + 1000 * fd.updates_per_step);
+}
+
+TEST(LearnsSlot, BehaviourCloningBaselineRunsOnTheSameDemos) {
+  TrainConfig bc = Budget();
+  bc.algo = "bc";
+  bc.env_steps = 100;
+  const TrainResult r = Train(bc);
+  EXPECT_EQ(r.env_steps, 0);  // BC never acts while it learns
+  EXPECT_EQ(r.updates, bc.pretrain_updates + 100 * bc.updates_per_step);
+  EXPECT_GE(r.final_eval.success_rate, 0.5);
+}
+
+TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
+  TrainConfig c = Budget();
+  c.env_steps = 100;
+  c.eval_every = 50;
+  c.out = ::testing::TempDir() + "/ddpgfd_train_out";
+  std::filesystem::remove_all(c.out);
+  Train(c);
+  std::ifstream csv(c.out + "/curve.csv");
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(csv, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u);  // header + steps 0, 50, 100
+  EXPECT_EQ(lines[0], "env_step,success_rate,mean_return,mean_shaped");
+  EXPECT_EQ(lines[3].substr(0, 4), "100,");
+  EXPECT_TRUE(std::filesystem::exists(c.out + "/summary.json"));
+  EXPECT_GT(std::filesystem::file_size(c.out + "/policy.nn"), 1000u);
+  EXPECT_GT(std::filesystem::file_size(c.out + "/curve.png"), 1000u);
+}
+
+TEST(LearnsSlot, BadConfigNamesTheFlag) {
+  TrainConfig c = Budget();
+  c.reward = "dense";
+  try {
+    Train(c);
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("--reward"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace ddpgfd::train
