@@ -4,3 +4,15 @@ find_package(nlohmann_json REQUIRED)
 add_executable(bench_bus bus/bus_bench.cc)
 ddpgfd_target_options(bench_bus)
 target_link_libraries(bench_bus PRIVATE ddpgfd::bus nlohmann_json::nlohmann_json)
+
+find_package(benchmark REQUIRED)
+
+add_executable(bench_learner learner/learner_bench.cc)
+ddpgfd_target_options(bench_learner)
+target_link_libraries(bench_learner PRIVATE ddpgfd::learner benchmark::benchmark CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+
+add_executable(bench_replay replay/replay_bench.cc)
+ddpgfd_target_options(bench_replay)
+target_link_libraries(bench_replay PRIVATE ddpgfd::replay benchmark::benchmark CLI11::CLI11
+                      nlohmann_json::nlohmann_json)

@@ -10,7 +10,9 @@ function(ddpgfd_target_options target)
     target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
   endif()
   if(DDPGFD_NATIVE)
-    target_compile_options(${target} PRIVATE -march=native)
+    # GCC 12's avx512fintrin.h trips -Wmaybe-uninitialized inside Eigen's
+    # AVX-512 sqrt (a false positive in a system header, fatal under -Werror).
+    target_compile_options(${target} PRIVATE -march=native -Wno-maybe-uninitialized)
   endif()
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
 endfunction()

@@ -116,7 +116,7 @@ UpdateMetrics DdpgfdLearner::Update(const replay::TransitionBatch& batch, std::v
   m.demo_fraction = batch.is_demo.mean();
   m.critic_loss = m.l1 + config_.lambda1 * m.ln + config_.lambda2 * critic_.L2Norm2Half();
   critic_.ZeroGrads();
-  critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/true);
+  critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/true, /*input_grad=*/false);
   critic_.AddL2Grad(config_.lambda2);
 
   // Actor: L = -mean_i Q(s_i, pi(s_i)) + lambda2 L2reg(pi); the gradient flows
@@ -129,7 +129,7 @@ UpdateMetrics DdpgfdLearner::Update(const replay::TransitionBatch& batch, std::v
   critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/false);
   dpi_ = critic_ws_.input_grad.bottomRows(act);  // dL/da = -grad_a Q / B
   actor_.ZeroGrads();
-  actor_.Backward(dpi_, actor_ws_, /*accumulate_params=*/true);
+  actor_.Backward(dpi_, actor_ws_, /*accumulate_params=*/true, /*input_grad=*/false);
   actor_.AddL2Grad(config_.lambda2);
   critic_adam_.Step(critic_.params(), critic_.grads());
   actor_adam_.Step(actor_.params(), actor_.grads());
@@ -162,7 +162,7 @@ double DdpgfdLearner::BehaviourCloningStep(const replay::TransitionBatch& batch)
   dpi_ = (pi - batch.a) * (2.0f / static_cast<float>(B));  // d/dpi of mean |pi - a|^2
   const double loss = (pi - batch.a).colwise().squaredNorm().mean() + config_.lambda2 * actor_.L2Norm2Half();
   actor_.ZeroGrads();
-  actor_.Backward(dpi_, actor_ws_, true);
+  actor_.Backward(dpi_, actor_ws_, /*accumulate_params=*/true, /*input_grad=*/false);
   actor_.AddL2Grad(config_.lambda2);
   actor_adam_.Step(actor_.params(), actor_.grads());
   ++updates_;

@@ -1,5 +1,7 @@
 #include "nn/mlp.h"
 
+#include "nn/compute_runtime.h"
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -45,6 +47,7 @@ std::string ToString(Activation a) {
 }
 
 Mlp::Mlp(MlpSpec spec, uint64_t seed) : spec_(std::move(spec)) {
+  InitComputeRuntime();
   if (spec_.sizes.size() < 2) throw std::invalid_argument("MlpSpec needs an input and an output size");
   for (int s : spec_.sizes) {
     if (s <= 0) throw std::invalid_argument("MlpSpec sizes must be positive");
@@ -91,7 +94,8 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& input, MlpWorkspace& 
   return ws.post.back();
 }
 
-void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws, bool accumulate_params) {
+void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws, bool accumulate_params,
+                   bool input_grad) {
   const int layers = spec_.num_layers();
   ws.delta.resize(static_cast<size_t>(layers) + 1);
   ws.delta.back() = output_grad;
@@ -104,6 +108,7 @@ void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws
       dW.noalias() += delta * ws.post[i - 1].transpose();  // dL/dW = delta x^T
       Eigen::Map<Vector>(grads_.data() + BiasOffset(l), spec_.sizes[i]) += delta.rowwise().sum();
     }
+    if (l == 0 && !input_grad) break;
     Matrix& below = l == 0 ? ws.input_grad : ws.delta[i - 1];
     below.resize(spec_.sizes[i - 1], delta.cols());
     below.noalias() = W(l).transpose() * delta;  // dL/dx = W^T delta

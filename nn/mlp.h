@@ -54,8 +54,10 @@ class Mlp {
   const Matrix& Forward(const Eigen::Ref<const Matrix>& input, MlpWorkspace& ws) const;
 
   // Backward after Forward on `ws`: dLoss/doutput -> adds dLoss/dparams into
-  // grads() when accumulate_params, and fills ws.input_grad.
-  void Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws, bool accumulate_params);
+  // grads() when accumulate_params, and fills ws.input_grad when input_grad
+  // (skipping it saves the first layer's third GEMM when nobody reads it).
+  void Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws, bool accumulate_params,
+                bool input_grad = true);
 
   void ZeroGrads() { grads_.setZero(); }
   // grads += lambda * W for every weight matrix (not biases): the gradient of

@@ -99,6 +99,17 @@ void PrioritizedReplay::CopyOut(int64_t slot, int column, TransitionBatch& batch
   batch.is_demo[column] = is_demo_[i];
 }
 
+void PrioritizedReplay::Prefetch(int64_t slot) const {
+  const auto i = static_cast<size_t>(slot);
+  const auto obs = static_cast<size_t>(config_.obs_dim);
+  for (const std::vector<float>* v : {&s_, &s_next_, &s_n_}) {
+    const float* row = v->data() + i * obs;
+    for (size_t k = 0; k < obs; k += 16) __builtin_prefetch(row + k);  // 16 floats: one cache line
+    __builtin_prefetch(row + obs - 1);
+  }
+  __builtin_prefetch(a_.data() + i * static_cast<size_t>(config_.act_dim));
+}
+
 bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng, ReplaySample& out,
                                bool demos_only) {
   std::lock_guard lock(mutex_);
@@ -111,11 +122,19 @@ bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng
   out.batch.Resize(config_.obs_dim, config_.act_dim, batch_size);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double segment = total / batch_size;
-  double max_weight = 0.0;
+  // Stratified: one draw from each of batch_size equal slices of the mass.
+  targets_.resize(static_cast<size_t>(batch_size));
+  slots_.resize(static_cast<size_t>(batch_size));
   for (int i = 0; i < batch_size; ++i) {
-    // Stratified: one draw from each of batch_size equal slices of the mass.
-    const double target = (i + unit(rng)) * segment;
-    int64_t slot = tree_.Find(std::min(target, total * (1.0 - 1e-12)));
+    targets_[static_cast<size_t>(i)] = std::min((i + unit(rng)) * segment, total * (1.0 - 1e-12));
+  }
+  tree_.FindBatch(targets_.data(), batch_size, slots_.data());
+  double max_weight = 0.0;
+  constexpr int kPrefetchAhead = 4;  // slots whose rows are being fetched while one is copied
+  for (int i = 0; i < std::min(kPrefetchAhead, batch_size); ++i) Prefetch(slots_[static_cast<size_t>(i)]);
+  for (int i = 0; i < batch_size; ++i) {
+    if (i + kPrefetchAhead < batch_size) Prefetch(slots_[static_cast<size_t>(i + kPrefetchAhead)]);
+    int64_t slot = slots_[static_cast<size_t>(i)];
     if (demos_only && slot >= num_demos_) slot = num_demos_ - 1;  // rounding at the region edge
     const double p = tree_.Get(slot) / total;                          // P(i)
     const double w = std::pow(static_cast<double>(n_items) * p, -beta);  // (N P(i))^-beta

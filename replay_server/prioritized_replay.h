@@ -79,6 +79,7 @@ class PrioritizedReplay {
   ReplayKey Write(int64_t slot, const Transition& t);
   void SetPriority(int64_t slot, double priority);
   void CopyOut(int64_t slot, int column, TransitionBatch& batch) const;
+  void Prefetch(int64_t slot) const;  // the rows CopyOut will read
 
   ReplayConfig config_;
   mutable std::mutex mutex_;
@@ -94,6 +95,8 @@ class PrioritizedReplay {
   std::vector<float> s_, a_, s_next_, s_n_;
   std::vector<float> r_, n_step_return_, gamma_n_;
   std::vector<uint8_t> done_, n_step_done_, is_demo_;
+  std::vector<double> targets_;  // Sample() scratch
+  std::vector<int64_t> slots_;
 };
 
 }  // namespace ddpgfd::replay

@@ -57,6 +57,33 @@ int64_t SumTree::Find(double target) const {
   return static_cast<int64_t>(node) - leaf0_;
 }
 
+void SumTree::FindBatch(double* targets, int n, int64_t* out) const {
+  // out[] holds each descent's current node and targets[] what is left of its target.
+  for (int i = 0; i < n; ++i) {
+    if (targets[i] < 0.0) targets[i] = 0.0;
+    out[i] = 1;
+  }
+  const auto leaf0 = static_cast<size_t>(leaf0_);
+  for (size_t level = 1; level < leaf0; level *= 2) {
+    for (int i = 0; i < n; ++i) {
+      auto node = static_cast<size_t>(out[i]);
+      double& target = targets[i];
+      const double left = nodes_[2 * node];
+      if (target >= left && nodes_[2 * node + 1] > 0.0) {  // the same choice as Find()
+        target -= left;
+        node = 2 * node + 1;
+      } else if (left > 0.0) {
+        node = 2 * node;
+      } else {
+        node = 2 * node + 1;
+      }
+      out[i] = static_cast<int64_t>(node);
+      if (2 * node < nodes_.size()) __builtin_prefetch(&nodes_[2 * node]);  // both children: one line
+    }
+  }
+  for (int i = 0; i < n; ++i) out[i] -= leaf0_;
+}
+
 void SumTree::Rebuild() {
   for (size_t node = static_cast<size_t>(leaf0_) - 1; node >= 1; --node) nodes_[node] = nodes_[2 * node] + nodes_[2 * node + 1];
 }

@@ -22,6 +22,11 @@ class SumTree {
   // The leaf i with PrefixSum(i) <= target < PrefixSum(i + 1), skipping zero
   // leaves; target is clamped into [0, Total()).
   int64_t Find(double target) const;
+  // Find() for n targets at once, out[i] = Find(targets[i]); targets[] is used
+  // as scratch (overwritten). The descents run level by level with the next
+  // level's nodes prefetched, so the cache misses of a tree far larger than
+  // the cache overlap instead of queueing one after another.
+  void FindBatch(double* targets, int n, int64_t* out) const;
   void Rebuild();
 
  private:

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 
 #include "nn/adam.h"
 #include "nn/param_file.h"
@@ -27,13 +28,23 @@ double Loss(const Mlp& net, const Matrix& x, const Matrix& c, std::vector<bool>*
   return loss;
 }
 
+// Uniform [-1, 1] from a fixed seed: test data that does not depend on what
+// other tests drew from std::rand (Matrix::Random) before.
+Matrix SeededMatrix(int rows, int cols, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  Matrix m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = u(rng);
+  return m;
+}
+
 class MlpGradientTest : public ::testing::TestWithParam<Activation> {};
 
 TEST_P(MlpGradientTest, WeightAndInputGradientsMatchFiniteDifferences) {
   MlpSpec spec{{5, 8, 6, 3}, GetParam(), 0.5f};
   Mlp net(spec, 42);
-  const Matrix x = Matrix::Random(5, 4);
-  const Matrix c = Matrix::Random(3, 4);
+  const Matrix x = SeededMatrix(5, 4, 1);
+  const Matrix c = SeededMatrix(3, 4, 2);
   MlpWorkspace ws;
   net.Forward(x, ws);
   net.ZeroGrads();
@@ -74,6 +85,23 @@ TEST_P(MlpGradientTest, WeightAndInputGradientsMatchFiniteDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(OutputActivations, MlpGradientTest,
                          ::testing::Values(Activation::kLinear, Activation::kTanh, Activation::kRelu));
+
+TEST(Mlp, SkippingTheInputGradientLeavesParameterGradientsIdentical) {
+  Mlp net(MlpSpec{{6, 10, 4}, Activation::kTanh}, 5);
+  const Matrix x = SeededMatrix(6, 7, 3);
+  const Matrix c = SeededMatrix(4, 7, 4);
+  MlpWorkspace full, skipped;
+  net.Forward(x, full);
+  net.ZeroGrads();
+  net.Backward(c, full, true, /*input_grad=*/true);
+  const Vector with_input = net.grads();
+  net.Forward(x, skipped);
+  net.ZeroGrads();
+  net.Backward(c, skipped, true, /*input_grad=*/false);
+  EXPECT_EQ(net.grads(), with_input);
+  EXPECT_EQ(full.input_grad.rows(), 6);
+  EXPECT_EQ(skipped.input_grad.size(), 0);  // never computed
+}
 
 TEST(Mlp, ForwardIsTheLayerFormula) {
   Mlp net(MlpSpec{{2, 2, 1}, Activation::kTanh}, 1);

@@ -54,6 +54,25 @@ TEST(SumTree, PrefixSumsAndSearch) {
   EXPECT_DOUBLE_EQ(tree.Total(), sum);
 }
 
+TEST(SumTree, BatchSearchAgreesWithSingleSearch) {
+  SumTree tree(1000);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < 1000; ++i) tree.Set(i, i % 7 == 0 ? 0.0 : u(rng));  // some empty leaves
+  std::vector<double> targets, scratch;
+  for (int i = 0; i < 300; ++i) targets.push_back(u(rng) * tree.Total());
+  targets.push_back(-1.0);                // clamped to 0
+  targets.push_back(tree.Total() * 2.0);  // past the end
+  targets.push_back(0.0);
+  scratch = targets;
+  std::vector<int64_t> found(targets.size());
+  tree.FindBatch(scratch.data(), static_cast<int>(targets.size()), found.data());
+  for (size_t i = 0; i < targets.size(); ++i) {
+    EXPECT_EQ(found[i], tree.Find(targets[i])) << "target " << targets[i];
+    EXPECT_GT(tree.Get(found[i]), 0.0);
+  }
+}
+
 // Chi-square goodness of fit of sample counts against P(i) = p_i^alpha / sum.
 class SamplingDistributionTest : public ::testing::TestWithParam<double> {};
 

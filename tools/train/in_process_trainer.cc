@@ -12,6 +12,7 @@
 #include "actor/nstep.h"
 #include "common/error.h"
 #include "common/time.h"
+#include "nn/compute_runtime.h"
 #include "nn/param_file.h"
 #include "sim/environment.h"
 
@@ -106,6 +107,7 @@ void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner
 
 TrainResult Train(const TrainConfig& config, const std::function<void(const std::string&)>& progress) {
   config.Validate();
+  nn::SetComputeThreads(config.threads);
   const auto start = std::chrono::steady_clock::now();
   auto env = sim::MakeEnvironment(config.task);
   TrainConfig c = config;

@@ -10,6 +10,7 @@ void TrainConfig::Validate() const {
   if (algo != "ddpgfd" && algo != "bc") throw StartupError("--algo: '" + algo + "' is not ddpgfd or bc");
   if (demos < 0 || demos > 100000) throw StartupError("--demos: must be in [0, 100000]");
   if (algo == "bc" && demos == 0) throw StartupError("--algo bc needs demonstrations (--demos > 0)");
+  if (threads < 1 || threads > 256) throw StartupError("--threads: must be in [1, 256]");
   if (env_steps < 1) throw StartupError("--env-steps: must be >= 1");
   if (updates_per_step < 0 || updates_per_step > 1000) throw StartupError("--updates-per-step: must be in [0, 1000]");
   if (batch < 1 || batch > 65536) throw StartupError("--batch: must be in [1, 65536]");
@@ -28,6 +29,7 @@ void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
   r.Add("algo", &c.algo, "ddpgfd | bc");
   r.Add("demos", &c.demos, "number of scripted demonstrations");
   r.Add("seed", &c.seed, "random seed");
+  r.Add("threads", &c.threads, "threads for the network products (Eigen/OpenMP)");
   r.Add("out", &c.out, "output directory: curve.csv, summary.json, policy.nn, curve.png");
   r.Add("env-steps", &c.env_steps, "environment steps to train for");
   r.Add("updates-per-step", &c.updates_per_step, "learning updates per environment step");

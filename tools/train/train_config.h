@@ -17,6 +17,7 @@ struct TrainConfig {
   std::string algo = "ddpgfd";      // ddpgfd (DDPG when demos = 0) | bc (behaviour cloning)
   int32_t demos = 10;               // scripted demonstrations loaded before training
   int64_t seed = 1;
+  int32_t threads = 1;              // Eigen threads of the network products
   int64_t env_steps = 3000;
   int32_t updates_per_step = 20;    // learning updates per environment step (paper: 40)
   int32_t batch = 64;

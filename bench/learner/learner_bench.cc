@@ -1,0 +1,230 @@
+// bench/run learner: DDPGfD updates per second at batch 256, hidden 256x256,
+// obs 42, act 7, on 1 and 2 threads; the FLOPs one update performs and how
+// close it comes to this machine's float GEMM rate at the same shapes
+// (measured in the same run); and the same update in PyTorch
+// (bench/baselines/ddpgfd_update_torch.py). The last line of stdout is one
+// JSON object.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench/support/collecting_reporter.h"
+#include "learner/ddpgfd_update.h"
+#include "nn/compute_runtime.h"
+
+using namespace ddpgfd;
+
+namespace {
+
+struct Shape {
+  int obs = 42, act = 7, batch = 256;
+  std::vector<int> hidden{256, 256};
+};
+
+learner::DdpgfdConfig LearnerConfig(const Shape& shape) {
+  learner::DdpgfdConfig c;
+  c.obs_dim = shape.obs;
+  c.act_dim = shape.act;
+  c.actor_hidden = shape.hidden;
+  c.critic_hidden = shape.hidden;
+  return c;
+}
+
+// A fixed random minibatch: a quarter demonstrations, some terminal.
+replay::TransitionBatch RandomBatch(const Shape& shape, uint64_t seed) {
+  replay::TransitionBatch b;
+  b.Resize(shape.obs, shape.act, shape.batch);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  auto fill = [&](auto& m) {
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = u(rng);
+  };
+  fill(b.s), fill(b.a), fill(b.s_next), fill(b.s_n), fill(b.r), fill(b.n_step_return);
+  for (int i = 0; i < shape.batch; ++i) {
+    b.gamma_n[i] = 0.74f;
+    b.done[i] = i % 17 == 0 ? 1.0f : 0.0f;
+    b.n_step_done[i] = i % 5 == 0 ? 1.0f : 0.0f;
+    b.is_demo[i] = i % 4 == 0 ? 1.0f : 0.0f;
+    b.weight[i] = 0.5f + 0.5f * std::abs(u(rng));
+  }
+  return b;
+}
+
+// One matrix product of the update, in the storage order the MLP uses:
+// forward     pre(o x B)  = W(o x i, row-major) * X(i x B)
+// weight grad dW(o x i)  += D(o x B) * X(i x B)^T
+// input grad  dX(i x B)   = W^T * D(o x B)
+struct Gemm {
+  enum Kind { kForward, kWeightGrad, kInputGrad } kind;
+  int out, in, batch;
+  double flops() const { return 2.0 * out * in * batch; }
+};
+
+// The products of DdpgfdLearner::Update (learner/ddpgfd_update.cc), pass by pass.
+std::vector<Gemm> UpdateGemms(const Shape& shape) {
+  auto layers = [&](int in, int out) {
+    std::vector<std::pair<int, int>> l;  // (out, in) per layer
+    int prev = in;
+    for (int h : shape.hidden) l.emplace_back(h, prev), prev = h;
+    l.emplace_back(out, prev);
+    return l;
+  };
+  const auto actor = layers(shape.obs, shape.act);
+  const auto critic = layers(shape.obs + shape.act, 1);
+  std::vector<Gemm> g;
+  const int B = shape.batch;
+  auto forward = [&](const auto& net) {
+    for (auto [o, i] : net) g.push_back({Gemm::kForward, o, i, B});
+  };
+  auto backward = [&](const auto& net, bool params, bool input_grad) {
+    for (size_t l = 0; l < net.size(); ++l) {
+      if (params) g.push_back({Gemm::kWeightGrad, net[l].first, net[l].second, B});
+      if (l > 0 || input_grad) g.push_back({Gemm::kInputGrad, net[l].first, net[l].second, B});
+    }
+  };
+  forward(actor), forward(critic);  // 1-step target: pi'(s'), Q'(s', .)
+  forward(actor), forward(critic);  // n-step target: pi'(s_n), Q'(s_n, .)
+  forward(critic), backward(critic, true, false);  // critic loss and its parameter gradient
+  forward(actor), forward(critic);                 // actor loss: Q(s, pi(s))
+  backward(critic, false, true);                   // grad_a Q through the critic's input
+  backward(actor, true, false);                    // actor parameter gradient
+  return g;
+}
+
+// Preallocated operands for every product, run back to back: the pure GEMM
+// time of one update at the same shapes.
+class GemmSet {
+ public:
+  explicit GemmSet(std::vector<Gemm> gemms) : gemms_(std::move(gemms)) {
+    for (const Gemm& g : gemms_) {
+      w_.push_back(RowMajor::Random(g.out, g.in));
+      d_.push_back(nn::Matrix::Random(g.out, g.batch));
+      x_.push_back(nn::Matrix::Random(g.in, g.batch));
+    }
+  }
+  void Run() {
+    for (size_t k = 0; k < gemms_.size(); ++k) {
+      switch (gemms_[k].kind) {
+        case Gemm::kForward: d_[k].noalias() = w_[k] * x_[k]; break;
+        case Gemm::kWeightGrad: w_[k].noalias() += d_[k] * x_[k].transpose(); break;
+        case Gemm::kInputGrad: x_[k].noalias() = w_[k].transpose() * d_[k]; break;
+      }
+    }
+  }
+  double flops() const {
+    double f = 0;
+    for (const Gemm& g : gemms_) f += g.flops();
+    return f;
+  }
+
+ private:
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<Gemm> gemms_;
+  std::vector<RowMajor> w_;
+  std::vector<nn::Matrix> d_, x_;
+};
+
+// Runs the PyTorch reference; its last stdout line is JSON with updates_per_s.
+// Returns < 0 (with the reason on stderr) when it cannot run.
+double TorchUpdatesPerSecond(const std::string& python, const std::string& script, const Shape& shape,
+                             int threads, double seconds) {
+  std::ostringstream cmd;
+  cmd << python << " " << script << " --threads " << threads << " --seconds " << seconds << " --batch "
+      << shape.batch << " --obs " << shape.obs << " --act " << shape.act << " --hidden " << shape.hidden[0];
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.str().c_str(), "r"), pclose);
+  if (!pipe) return -1;
+  std::string last, line;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, pipe.get()) != nullptr) {
+    line += buf;
+    if (!line.empty() && line.back() == '\n') last = line, line.clear();
+  }
+  if (!line.empty()) last = line;
+  try {
+    return nlohmann::json::parse(last).at("updates_per_s").get<double>();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "learner bench: PyTorch reference failed (%s): %s\n", cmd.str().c_str(), e.what());
+    return -1;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench/run learner: DDPGfD update throughput, GEMM efficiency, PyTorch ratio"};
+  Shape shape;
+  std::vector<int> thread_counts{1, 2};
+  double min_time = 2.0;
+  std::string python = "/usr/bin/python3";
+  std::string torch_script = "bench/baselines/ddpgfd_update_torch.py";
+  app.add_option("--batch", shape.batch, "minibatch size");
+  app.add_option("--hidden", shape.hidden, "hidden layer sizes of both networks");
+  app.add_option("--threads", thread_counts, "thread counts to measure");
+  app.add_option("--min-time", min_time, "seconds per measurement");
+  app.add_option("--python", python, "Python with torch for the reference ('' to skip)");
+  app.add_option("--torch-script", torch_script, "the PyTorch reference script");
+  CLI11_PARSE(app, argc, argv);
+
+  const double flops = GemmSet(UpdateGemms(shape)).flops();
+  for (int threads : thread_counts) {
+    const std::string t = std::to_string(threads);
+    benchmark::RegisterBenchmark(("update/threads:" + t).c_str(), [&shape, threads](benchmark::State& state) {
+      nn::SetComputeThreads(threads);
+      learner::DdpgfdLearner learner(LearnerConfig(shape));
+      const auto batch = RandomBatch(shape, 7);
+      std::vector<double> priorities;
+      for (auto _ : state) {
+        learner.Update(batch, &priorities);
+        benchmark::DoNotOptimize(priorities.data());
+      }
+      state.counters["updates_per_s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+    })->MinTime(min_time)->UseRealTime()->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("gemms/threads:" + t).c_str(), [&shape, threads](benchmark::State& state) {
+      nn::SetComputeThreads(threads);
+      GemmSet gemms(UpdateGemms(shape));
+      for (auto _ : state) gemms.Run();
+    })->MinTime(min_time)->UseRealTime()->Unit(benchmark::kMillisecond);
+  }
+  bench::CollectingReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+
+  nlohmann::json out;
+  out["benchmark"] = "learner";
+  out["batch"] = shape.batch;
+  out["hidden"] = shape.hidden;
+  out["obs"] = shape.obs;
+  out["act"] = shape.act;
+  out["flops_per_update"] = flops;
+  std::fprintf(stderr, "\n%8s %12s %13s %13s %10s %14s %10s\n", "threads", "updates/s", "update GF/s", "GEMM GF/s",
+               "GEMM eff.", "torch upd/s", "vs torch");
+  for (int threads : thread_counts) {
+    const std::string t = std::to_string(threads);
+    const double update_s = reporter.at("update/threads:" + t).seconds_per_iteration;
+    const double gemm_s = reporter.at("gemms/threads:" + t).seconds_per_iteration;
+    const double torch = python.empty() ? -1 : TorchUpdatesPerSecond(python, torch_script, shape, threads, min_time);
+    nlohmann::json r;
+    r["updates_per_s"] = 1.0 / update_s;
+    r["update_gflops"] = flops / update_s * 1e-9;
+    r["gemm_gflops"] = flops / gemm_s * 1e-9;
+    r["gemm_efficiency"] = gemm_s / update_s;  // achieved FLOP rate / GEMM FLOP rate
+    r["torch_updates_per_s"] = torch > 0 ? nlohmann::json(torch) : nlohmann::json(nullptr);
+    r["torch_ratio"] = torch > 0 ? nlohmann::json(1.0 / update_s / torch) : nlohmann::json(nullptr);
+    std::fprintf(stderr, "%8d %12.1f %13.2f %13.2f %10.3f %14.1f %10.2f\n", threads, 1.0 / update_s,
+                 flops / update_s * 1e-9, flops / gemm_s * 1e-9, gemm_s / update_s, torch,
+                 torch > 0 ? 1.0 / update_s / torch : 0.0);
+    out["threads_" + t] = r;
+    if (threads == thread_counts.front()) {
+      out["updates_per_s"] = r["updates_per_s"];
+      out["gemm_efficiency"] = r["gemm_efficiency"];
+      out["torch_ratio"] = r["torch_ratio"];
+    }
+  }
+  std::printf("%s\n", out.dump().c_str());
+  return 0;
+}

@@ -1,0 +1,35 @@
+#include "nn/compute_runtime.h"
+
+#include <malloc.h>
+
+#include <Eigen/Core>
+
+#include <stdexcept>
+
+namespace ddpgfd::nn {
+
+void InitComputeRuntime() {
+  static const bool done = [] {
+    Eigen::setNbThreads(1);
+    // Fixed thresholds (this also turns off glibc's dynamic adjustment):
+    // blocks under 64 MiB come from the heap, and up to 256 MiB of free heap
+    // top stays mapped.
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    return true;
+  }();
+  (void)done;
+}
+
+void SetComputeThreads(int threads) {
+  if (threads < 1) throw std::invalid_argument("compute threads must be >= 1");
+  InitComputeRuntime();
+  Eigen::setNbThreads(threads);
+}
+
+int ComputeThreads() {
+  InitComputeRuntime();
+  return Eigen::nbThreads();
+}
+
+}  // namespace ddpgfd::nn
