@@ -108,6 +108,9 @@ void PrioritizedReplay::Prefetch(int64_t slot) const {
     __builtin_prefetch(row + obs - 1);
   }
   __builtin_prefetch(a_.data() + i * static_cast<size_t>(config_.act_dim));
+  for (const std::vector<float>* v : {&r_, &n_step_return_, &gamma_n_}) __builtin_prefetch(v->data() + i);
+  for (const std::vector<uint8_t>* v : {&done_, &n_step_done_, &is_demo_}) __builtin_prefetch(v->data() + i);
+  __builtin_prefetch(generation_.data() + i);
 }
 
 bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng, ReplaySample& out,
@@ -130,7 +133,7 @@ bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng
   }
   tree_.FindBatch(targets_.data(), batch_size, slots_.data());
   double max_weight = 0.0;
-  constexpr int kPrefetchAhead = 4;  // slots whose rows are being fetched while one is copied
+  constexpr int kPrefetchAhead = 8;  // slots whose rows are being fetched while one is copied
   for (int i = 0; i < std::min(kPrefetchAhead, batch_size); ++i) Prefetch(slots_[static_cast<size_t>(i)]);
   for (int i = 0; i < batch_size; ++i) {
     if (i + kPrefetchAhead < batch_size) Prefetch(slots_[static_cast<size_t>(i + kPrefetchAhead)]);

@@ -38,22 +38,21 @@ double SumTree::PrefixSum(int64_t end) const {
   return sum;
 }
 
+size_t SumTree::Child(size_t node, double& target) const {
+  const double left = nodes_[2 * node];
+  // Go right when the target lies past the left sum, or the left is empty
+  // (drift could otherwise land on a zero leaf).
+  if (target >= left && nodes_[2 * node + 1] > 0.0) {
+    target -= left;
+    return 2 * node + 1;
+  }
+  return left > 0.0 ? 2 * node : 2 * node + 1;
+}
+
 int64_t SumTree::Find(double target) const {
   if (target < 0.0) target = 0.0;
   size_t node = 1;
-  while (node < static_cast<size_t>(leaf0_)) {
-    const double left = nodes_[2 * node];
-    // Go right when the target lies past the left sum, or the left is empty
-    // (drift could otherwise land on a zero leaf).
-    if (target >= left && nodes_[2 * node + 1] > 0.0) {
-      target -= left;
-      node = 2 * node + 1;
-    } else if (left > 0.0) {
-      node = 2 * node;
-    } else {
-      node = 2 * node + 1;
-    }
-  }
+  while (node < static_cast<size_t>(leaf0_)) node = Child(node, target);
   return static_cast<int64_t>(node) - leaf0_;
 }
 
@@ -66,17 +65,7 @@ void SumTree::FindBatch(double* targets, int n, int64_t* out) const {
   const auto leaf0 = static_cast<size_t>(leaf0_);
   for (size_t level = 1; level < leaf0; level *= 2) {
     for (int i = 0; i < n; ++i) {
-      auto node = static_cast<size_t>(out[i]);
-      double& target = targets[i];
-      const double left = nodes_[2 * node];
-      if (target >= left && nodes_[2 * node + 1] > 0.0) {  // the same choice as Find()
-        target -= left;
-        node = 2 * node + 1;
-      } else if (left > 0.0) {
-        node = 2 * node;
-      } else {
-        node = 2 * node + 1;
-      }
+      const size_t node = Child(static_cast<size_t>(out[i]), targets[i]);
       out[i] = static_cast<int64_t>(node);
       if (2 * node < nodes_.size()) __builtin_prefetch(&nodes_[2 * node]);  // both children: one line
     }

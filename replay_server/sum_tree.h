@@ -30,6 +30,9 @@ class SumTree {
   void Rebuild();
 
  private:
+  // One step down from inner node `node` towards `target` (reduced on the way).
+  size_t Child(size_t node, double& target) const;
+
   int64_t capacity_;
   int64_t leaf0_;  // index of leaf 0 in nodes_ (a power of two); node k has children 2k, 2k+1
   std::vector<double> nodes_;

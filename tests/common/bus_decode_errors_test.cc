@@ -99,19 +99,26 @@ TEST_P(DecodeErrorsTest, OversizedMessagesAreDroppedOnBothSides) {
   auto subscription = bus.Subscribe(kEpisodeReport, inbox.Handler());
   auto publisher = bus.MakePublisher(kEpisodeReport);
   ASSERT_TRUE(publisher.WaitForSubscribers(1, 10000));
-  auto big = Report(0);
+  // A first message proves the path is live (LCM gives no delivery feedback,
+  // and under load a datagram sent right after start-up was seen to vanish).
+  ASSERT_TRUE(publisher.Publish(Report(0)).ok());
+  ASSERT_EQ(inbox.WaitFor(1, 5000), 1u);
+  auto big = Report(1);
   big.task.assign(300, 'x');
   EXPECT_EQ(publisher.Publish(big).code(), Status::Code::kTooLarge);
   // A writer that ignores the limit still cannot get it past the receiver.
   auto raw = bus.CreateRawWriter(bus.channels().Get(kEpisodeReport.name));
   ASSERT_TRUE(raw->Write(Encode(big)).ok());
-  ASSERT_TRUE(testing::Eventually([&] { return bus.Stats(kEpisodeReport.name).oversized == 1; }, 5000));
-  ASSERT_TRUE(publisher.Publish(Report(1)).ok());
-  ASSERT_EQ(inbox.WaitFor(1, 5000), 1u);
+  ASSERT_TRUE(testing::Eventually([&] { return bus.Stats(kEpisodeReport.name).oversized == 1; }, 5000))
+      << "received " << bus.Stats(kEpisodeReport.name).received << ", delivered "
+      << bus.Stats(kEpisodeReport.name).delivered;
+  ASSERT_TRUE(publisher.Publish(Report(2)).ok());
+  ASSERT_EQ(inbox.WaitFor(2, 5000), 2u);
   const ChannelStats stats = bus.Stats(kEpisodeReport.name);
   EXPECT_EQ(stats.publish_errors, 1);
-  EXPECT_EQ(stats.published, 1);
-  EXPECT_EQ(stats.delivered, 1);
+  EXPECT_EQ(stats.published, 2);
+  EXPECT_EQ(stats.received, 3);
+  EXPECT_EQ(stats.delivered, 2);
 }
 
 TEST_P(DecodeErrorsTest, ThrowingHandlerIsCountedAndDeliveryGoesOn) {
