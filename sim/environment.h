@@ -36,7 +36,8 @@ class Demonstrator {
   virtual std::vector<float> Act(const std::vector<float>& obs) = 0;
 };
 
-// "slot" (no MuJoCo); throws StartupError naming --task for an unknown name.
+// "slot" (no MuJoCo) or an insertion task (peg, drive, clip, cable; MuJoCo);
+// throws StartupError naming --task for an unknown name.
 std::unique_ptr<Environment> MakeEnvironment(const std::string& task);
 std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task);
 

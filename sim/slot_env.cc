@@ -85,14 +85,4 @@ std::vector<float> SlotDemonstrator::Act(const std::vector<float>& obs) {
   return {ax, ay};
 }
 
-std::unique_ptr<Environment> MakeEnvironment(const std::string& task) {
-  if (task == "slot") return std::make_unique<SlotEnv>();
-  throw StartupError("--task: unknown task '" + task + "' (slot)");
-}
-
-std::unique_ptr<Demonstrator> MakeDemonstrator(const std::string& task) {
-  if (task == "slot") return std::make_unique<SlotDemonstrator>();
-  throw StartupError("--task: unknown task '" + task + "' (slot)");
-}
-
 }  // namespace ddpgfd::sim

@@ -23,3 +23,5 @@ ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.c
 ddpgfd_add_test(nstep_test SOURCES actor/nstep_test.cc DEPS ddpgfd::actor)
 ddpgfd_add_test(ddpgfd_update_test SOURCES learner/ddpgfd_update_test.cc DEPS ddpgfd::learner)
 ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::train TIMEOUT 300 LABELS learning)
+
+ddpgfd_add_test(insertion_env_test SOURCES sim/insertion_env_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)

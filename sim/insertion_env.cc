@@ -1,0 +1,137 @@
+#include "sim/insertion_env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.h"
+
+namespace ddpgfd::sim {
+
+namespace {
+
+int Id(const mjModel* m, mjtObj type, const std::string& name, const std::string& task) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw StartupError("sim: task '" + task + "': the model has no " + mju_type2Str(type) + " '" + name + "'");
+  return id;
+}
+
+double Distance(const double* a, const double* b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+}  // namespace
+
+InsertionEnv::InsertionEnv(const InsertionTaskSpec& spec, const std::string& models_dir)
+    : spec_(spec), model_(LoadTaskModel(models_dir, spec.model_file, spec.plug_file)), data_(mj_makeData(model_.get())) {
+  const mjModel* m = model_.get();
+  if (m->nu != kArmDofs) throw StartupError("sim: task '" + spec_.name + "': expected 7 arm actuators");
+  physics_per_control_ = static_cast<int>(std::lround(kControlPeriod / m->opt.timestep));
+  socket_body_ = Id(m, mjOBJ_BODY, "socket", spec_.name);
+  plug_body_ = Id(m, mjOBJ_BODY, spec_.plug_body, spec_.name);
+  for (const auto& s : spec_.tips) tips_.push_back(Id(m, mjOBJ_SITE, s, spec_.name));
+  for (const auto& s : spec_.goals) goals_.push_back(Id(m, mjOBJ_SITE, s, spec_.name));
+  for (const auto& s : spec_.openings) openings_.push_back(Id(m, mjOBJ_SITE, s, spec_.name));
+  if (goals_.size() != tips_.size() || openings_.size() != tips_.size() || spec_.w_goal.size() != tips_.size() ||
+      spec_.w_open.size() != tips_.size()) {
+    throw StartupError("sim: task '" + spec_.name + "': tips, goals, openings and weights differ in number");
+  }
+  for (int i = 0; i < 3; ++i) socket_pos0_[static_cast<size_t>(i)] = m->body_pos[3 * socket_body_ + i];
+  for (int i = 0; i < 4; ++i) socket_quat0_[static_cast<size_t>(i)] = m->body_quat[4 * socket_body_ + i];
+}
+
+std::vector<float> InsertionEnv::Reset(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  mjModel* m = model_.get();
+  mjData* d = data_.get();
+  mj_resetData(m, d);
+  // The socket: a uniform offset in x, y and yaw around the model's pose.
+  std::uniform_real_distribution<double> xy(-spec_.socket_range_xy, spec_.socket_range_xy);
+  std::uniform_real_distribution<double> yaw(-spec_.socket_range_yaw, spec_.socket_range_yaw);
+  m->body_pos[3 * socket_body_ + 0] = socket_pos0_[0] + xy(rng);
+  m->body_pos[3 * socket_body_ + 1] = socket_pos0_[1] + xy(rng);
+  m->body_pos[3 * socket_body_ + 2] = socket_pos0_[2];
+  const double half = 0.5 * yaw(rng);
+  const double turn[4] = {std::cos(half), 0, 0, std::sin(half)};
+  mju_mulQuat(m->body_quat + 4 * socket_body_, turn, socket_quat0_.data());
+  // The arm: home pose plus joint noise, at rest; the plug's own joints at their reference.
+  std::normal_distribution<double> noise(0.0, spec_.home_noise);
+  for (int j = 0; j < kArmDofs; ++j) d->qpos[j] = spec_.home_q[static_cast<size_t>(j)] + noise(rng);
+  mj_forward(m, d);
+  steps_ = 0;
+  return Observe();
+}
+
+void InsertionEnv::StepPhysics(const std::array<double, kArmDofs>& joint_velocity) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  for (int j = 0; j < kArmDofs; ++j) d->ctrl[j] = joint_velocity[static_cast<size_t>(j)];
+  for (int k = 0; k < physics_per_control_; ++k) {
+    mj_step1(m, d);
+    // Gravity compensation: cancel the bias forces (gravity, Coriolis) on the
+    // arm's joints, which include the plug's weight; the plug's own joints stay passive.
+    for (int j = 0; j < kArmDofs; ++j) d->qfrc_applied[j] = d->qfrc_bias[j];
+    mj_step2(m, d);
+  }
+}
+
+StepResult InsertionEnv::Step(const std::vector<float>& action) {
+  std::array<double, kArmDofs> velocity{};
+  for (int j = 0; j < kArmDofs; ++j) {
+    const float a = j < static_cast<int>(action.size()) && std::isfinite(action[static_cast<size_t>(j)])
+                        ? std::clamp(action[static_cast<size_t>(j)], -1.0f, 1.0f)
+                        : 0.0f;
+    velocity[static_cast<size_t>(j)] = kActionScale * a;
+  }
+  StepPhysics(velocity);
+  ++steps_;
+  const Rewards r = ComputeRewards();
+  StepResult result;
+  result.obs = Observe();
+  result.sparse_reward = static_cast<float>(r.sparse);
+  result.shaped_reward = static_cast<float>(r.shaped);
+  result.success = r.success;
+  result.terminated = r.success;
+  result.truncated = !r.success && steps_ >= kMaxSteps;
+  return result;
+}
+
+InsertionEnv::Rewards InsertionEnv::ComputeRewards() const {
+  const mjData* d = data_.get();
+  Rewards r;
+  double goal = 0, opening_to_goal = 0, to_opening = 0;
+  for (size_t i = 0; i < tips_.size(); ++i) {
+    const double* x = d->site_xpos + 3 * tips_[i];
+    const double* g = d->site_xpos + 3 * goals_[i];
+    const double* o = d->site_xpos + 3 * openings_[i];
+    goal += spec_.w_goal[i] * Distance(g, x);             // sum W_g |g_i - x_i|
+    opening_to_goal += spec_.w_open[i] * Distance(g, o);  // sum W_o |g_i - o_i|
+    to_opening += spec_.w_open[i] * Distance(o, x);       // sum W_o |o_i - x_i|
+  }
+  r.goal_distance = goal;
+  r.success = goal < spec_.sparse_eps;
+  r.sparse = r.success ? 10.0 : 0.0;
+  // Shaped (two phases): c_g = min(goal, |g - o|); c_o = I(c_g >= |g - o|) |o - x|;
+  // r = min(1, max(0, -alpha log(beta (c_o + c_g)))).
+  const double c_g = std::min(goal, opening_to_goal);
+  const double c_o = c_g >= opening_to_goal ? to_opening : 0.0;
+  const double c = std::max(c_o + c_g, 1e-9);
+  r.shaped = std::clamp(-spec_.shaped_alpha * std::log(spec_.shaped_beta * c), 0.0, 1.0);
+  return r;
+}
+
+std::vector<float> InsertionEnv::Observe() const {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  std::vector<float> obs;
+  obs.reserve(kObsDim);
+  for (int j = 0; j < kArmDofs; ++j) obs.push_back(static_cast<float>(d->qpos[m->jnt_qposadr[j]]));
+  for (int j = 0; j < kArmDofs; ++j) obs.push_back(static_cast<float>(d->qvel[m->jnt_dofadr[j]]));
+  for (int j = 0; j < kArmDofs; ++j) obs.push_back(static_cast<float>(d->actuator_force[j]));
+  for (int b : {socket_body_, plug_body_}) {
+    for (int i = 0; i < 3; ++i) obs.push_back(static_cast<float>(d->xpos[3 * b + i]));
+    for (int i = 0; i < 4; ++i) obs.push_back(static_cast<float>(d->xquat[4 * b + i]));
+  }
+  return obs;
+}
+
+}  // namespace ddpgfd::sim

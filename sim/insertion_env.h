@@ -1,0 +1,77 @@
+#pragma once
+
+#include <array>
+#include <random>
+#include <vector>
+
+#include "sim/environment.h"
+#include "sim/insertion_task.h"
+#include "sim/mujoco_model.h"
+
+namespace ddpgfd::sim {
+
+// One of the four insertion tasks in MuJoCo: the Sawyer-like arm
+// (sim/models/sawyer.xml) with the task's plug on its flange and the socket
+// on the table.
+//
+// Action (7): joint velocities in [-1, 1], times kActionScale rad/s, held by
+// the joint-velocity servos for one control period (kPhysicsPerControl 2 ms
+// physics steps; gravity and Coriolis forces are compensated on the arm's
+// joints at every physics step, as the real arm does internally).
+// Observation (35), in this order:
+//   [0, 7)   joint positions q (rad)
+//   [7, 14)  joint velocities q' (rad/s)
+//   [14, 21) joint torques: the servos' actuator forces (N m)
+//   [21, 24) socket position (m, world), [24, 28) socket orientation (quaternion w x y z)
+//   [28, 31) plug position (m, world),   [31, 35) plug orientation (quaternion w x y z)
+// Episode: kMaxSteps control steps (5 s). Rewards as the paper defines them
+// (docs/SIMULATION.md): sparse +10 when sum_i W_g |g_i - x_i| < eps, which
+// ends the episode; shaped in [0, 1], computed every step either way.
+class InsertionEnv final : public Environment {
+ public:
+  static constexpr double kControlPeriod = 1.0 / 6.0;  // s: the agent acts at 6 Hz
+  static constexpr int kMaxSteps = 30;                  // 5 s
+  static constexpr double kActionScale = 0.3;           // rad/s per unit action
+  static constexpr int kObsDim = 35;
+  static constexpr int kArmDofs = 7;
+
+  explicit InsertionEnv(const InsertionTaskSpec& spec, const std::string& models_dir = ModelsDir());
+
+  std::string name() const override { return spec_.name; }
+  int obs_dim() const override { return kObsDim; }
+  int act_dim() const override { return kArmDofs; }
+  int max_steps() const override { return kMaxSteps; }
+  std::vector<float> Reset(uint64_t seed) override;
+  StepResult Step(const std::vector<float>& action) override;
+
+  // Rewards of the current state.
+  struct Rewards {
+    double goal_distance = 0;  // sum_i W_g |g_i - x_i|
+    double sparse = 0;
+    double shaped = 0;
+    bool success = false;
+  };
+  Rewards ComputeRewards() const;
+
+  const InsertionTaskSpec& spec() const { return spec_; }
+  const mjModel* model() const { return model_.get(); }
+  const mjData* data() const { return data_.get(); }
+  mjData* mutable_data() { return data_.get(); }
+  int physics_per_control() const { return physics_per_control_; }
+  // Runs one control step's physics with `ctrl` (rad/s per joint) directly.
+  void StepPhysics(const std::array<double, kArmDofs>& joint_velocity);
+  std::vector<float> Observe() const;
+
+ private:
+  InsertionTaskSpec spec_;
+  ModelPtr model_;
+  DataPtr data_;
+  int physics_per_control_ = 0;
+  int steps_ = 0;
+  int socket_body_ = -1, plug_body_ = -1;
+  std::vector<int> tips_, goals_, openings_;
+  std::array<double, 3> socket_pos0_{};
+  std::array<double, 4> socket_quat0_{};
+};
+
+}  // namespace ddpgfd::sim

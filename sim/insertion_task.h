@@ -1,0 +1,36 @@
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace ddpgfd::sim {
+
+// What distinguishes one insertion task: its model files, the sites the
+// rewards measure, and the reward constants. The numbers are documented in
+// docs/SIMULATION.md; the site positions live in the MJCF.
+struct InsertionTaskSpec {
+  std::string name;       // peg | drive | clip | cable
+  std::string model_file; // top-level MJCF in sim/models
+  std::string plug_file;  // served to sawyer.xml as plug.xml
+  std::string plug_body;  // whose pose the observation reports
+  // Tip site i on the plug belongs to goal site i and opening site i on the socket.
+  std::vector<std::string> tips, goals, openings;
+  std::vector<double> w_goal, w_open;  // W_g, W_o: one weight per site pair
+  double sparse_eps = 0.01;            // epsilon of the sparse reward (weighted metres)
+  // Shaped: r = min(1, max(0, -alpha log(beta (c_o + c_g)))).
+  double shaped_alpha = 0.25;
+  double shaped_beta = 2.0;
+  // Socket pose randomisation at reset: uniform offsets around the model's pose.
+  double socket_range_xy = 0.02;   // +- metres in x and y
+  double socket_range_yaw = 0.0;   // +- radians about z
+  // Arm start: the home pose plus Gaussian joint noise.
+  std::array<double, 7> home_q{0, -1.18, 0, 2.18, 0, 0.57, 3.3161};
+  double home_noise = 0.02;        // rad
+};
+
+// The four tasks; throws StartupError naming --task for an unknown one.
+const InsertionTaskSpec& GetInsertionTask(const std::string& name);
+bool IsInsertionTask(const std::string& name);
+
+}  // namespace ddpgfd::sim

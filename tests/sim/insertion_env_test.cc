@@ -1,0 +1,184 @@
+// The MuJoCo insertion tasks: models load and step deterministically, the
+// paper's rewards behave, the scripted demonstrator succeeds, and the plug
+// cannot be forced through the socket.
+#include "sim/insertion_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/insertion_demonstrator.h"
+
+namespace ddpgfd::sim {
+namespace {
+
+struct DemoEpisode {
+  std::vector<std::vector<float>> obs;
+  std::vector<StepResult> steps;
+  std::vector<double> goal_distance;
+};
+
+DemoEpisode RunDemo(InsertionEnv& env, InsertionDemonstrator& demo, uint64_t seed) {
+  DemoEpisode e;
+  e.obs.push_back(env.Reset(seed));
+  demo.Reset(seed);
+  for (int t = 0; t < env.max_steps(); ++t) {
+    e.steps.push_back(env.Step(demo.Act(e.obs.back())));
+    e.obs.push_back(e.steps.back().obs);
+    e.goal_distance.push_back(env.ComputeRewards().goal_distance);
+    if (e.steps.back().terminated || e.steps.back().truncated) break;
+  }
+  return e;
+}
+
+std::array<double, 3> Site(const InsertionEnv& env, const std::string& name) {
+  const int id = mj_name2id(env.model(), mjOBJ_SITE, name.c_str());
+  return {env.data()->site_xpos[3 * id], env.data()->site_xpos[3 * id + 1], env.data()->site_xpos[3 * id + 2]};
+}
+
+// Saturated command that drives every tip site by `offset` (world, m): IK to
+// the displaced targets, then the largest joint velocity the action allows.
+std::vector<float> PushAction(const InsertionEnv& env, mjData* scratch, const std::array<double, 3>& offset) {
+  const mjModel* m = env.model();
+  std::vector<SiteTarget> targets;
+  for (const auto& tip : env.spec().tips) {
+    auto p = Site(env, tip);
+    for (size_t k = 0; k < 3; ++k) p[k] += offset[k];
+    targets.push_back({mj_name2id(m, mjOBJ_SITE, tip.c_str()), p, 1.0});
+  }
+  ArmQ q{};
+  for (int j = 0; j < 7; ++j) q[static_cast<size_t>(j)] = env.data()->qpos[j];
+  std::copy(env.data()->qpos, env.data()->qpos + m->nq, scratch->qpos);
+  const IkResult ik = SolveIk(m, scratch, q, targets, q);
+  std::vector<float> a(7);
+  double largest = 1e-12;
+  for (size_t j = 0; j < 7; ++j) largest = std::max(largest, std::abs(ik.q[j] - q[j]));
+  for (size_t j = 0; j < 7; ++j) a[j] = static_cast<float>((ik.q[j] - q[j]) / largest);  // max |a| = 1
+  return a;
+}
+
+class InsertionTaskTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  InsertionEnv env_{GetInsertionTask(GetParam())};
+  InsertionDemonstrator demo_{GetInsertionTask(GetParam())};
+};
+
+TEST_P(InsertionTaskTest, LoadsStepsAndRepeatsBitForBit) {
+  EXPECT_EQ(env_.obs_dim(), 35);
+  EXPECT_EQ(env_.act_dim(), 7);
+  EXPECT_EQ(env_.max_steps(), 30);
+  EXPECT_EQ(env_.physics_per_control(), 83);  // 1/6 s of 2 ms steps
+  const DemoEpisode a = RunDemo(env_, demo_, 42);
+  InsertionEnv other(GetInsertionTask(GetParam()));
+  InsertionDemonstrator other_demo(GetInsertionTask(GetParam()));
+  const DemoEpisode b = RunDemo(other, other_demo, 42);
+  ASSERT_EQ(a.obs.size(), b.obs.size());
+  for (size_t t = 0; t < a.obs.size(); ++t) EXPECT_EQ(a.obs[t], b.obs[t]) << "step " << t;
+  const DemoEpisode c = RunDemo(env_, demo_, 43);  // another seed: another socket pose
+  EXPECT_NE(a.obs[0], c.obs[0]);
+  EXPECT_NE(a.obs[1], a.obs[0]);  // it moved
+}
+
+TEST_P(InsertionTaskTest, SparseRewardFiresOnlyUnderEpsilonAndEndsTheEpisode) {
+  const double eps = env_.spec().sparse_eps;
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    const DemoEpisode e = RunDemo(env_, demo_, seed);
+    for (size_t t = 0; t < e.steps.size(); ++t) {
+      const bool under = e.goal_distance[t] < eps;
+      EXPECT_EQ(e.steps[t].sparse_reward, under ? 10.0f : 0.0f) << "seed " << seed << " step " << t;
+      EXPECT_EQ(e.steps[t].terminated, under);
+      EXPECT_EQ(e.steps[t].success, under);
+      if (under) {
+        EXPECT_EQ(t + 1, e.steps.size());  // nothing after the goal
+      }
+    }
+  }
+  // Random flailing never gets there: no reward at all.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  env_.Reset(7);
+  for (int t = 0; t < env_.max_steps(); ++t) {
+    std::vector<float> a(7);
+    for (auto& x : a) x = u(rng);
+    const StepResult r = env_.Step(a);
+    EXPECT_EQ(r.sparse_reward, 0.0f);
+    EXPECT_EQ(r.truncated, t == env_.max_steps() - 1);
+  }
+}
+
+TEST_P(InsertionTaskTest, ShapedRewardStaysInUnitIntervalAndRisesAlongADemonstration) {
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    const DemoEpisode e = RunDemo(env_, demo_, seed);
+    ASSERT_TRUE(e.steps.back().success) << "seed " << seed;
+    float previous = -1.0f;
+    int drops = 0;
+    for (const StepResult& s : e.steps) {
+      EXPECT_GE(s.shaped_reward, 0.0f);
+      EXPECT_LE(s.shaped_reward, 1.0f);
+      if (s.shaped_reward < previous - 0.03f) ++drops;  // the wobble may cost a little, never much
+      previous = s.shaped_reward;
+    }
+    EXPECT_EQ(drops, 0) << "seed " << seed;
+    EXPECT_LT(e.steps.front().shaped_reward, 0.35f);
+    EXPECT_GT(e.steps.back().shaped_reward, 0.95f);
+  }
+}
+
+TEST_P(InsertionTaskTest, ScriptedDemonstratorSucceedsOn95PercentOfSeeds) {
+  int successes = 0;
+  double steps = 0;
+  for (uint64_t seed = 1000; seed < 1100; ++seed) {
+    const DemoEpisode e = RunDemo(env_, demo_, seed);
+    if (e.steps.back().success) {
+      ++successes;
+      steps += static_cast<double>(e.steps.size());
+    }
+  }
+  EXPECT_GE(successes, 95);
+  const double mean_steps = steps / successes;
+  EXPECT_GT(mean_steps, 18.0);  // about 25, as the paper's demonstrations
+  EXPECT_LT(mean_steps, 28.0);
+}
+
+TEST_P(InsertionTaskTest, PlugCannotBeForcedThroughTheSocket) {
+  DataPtr scratch(mj_makeData(env_.model()));
+  const double floor_top = Site(env_, env_.spec().goals[0])[2];
+  // Inside the socket: the demonstration up to just before the goal, then
+  // full command down, then sideways, for whole episodes.
+  for (const std::array<double, 3>& push : {std::array<double, 3>{0, 0, -0.2}, {0.2, 0, 0}, {0, -0.2, 0}}) {
+    auto obs = env_.Reset(11);
+    demo_.Reset(11);
+    for (int t = 0; t < env_.max_steps(); ++t) {
+      const auto a = demo_.Act(obs);
+      if (env_.ComputeRewards().goal_distance < 2.5 * env_.spec().sparse_eps) break;
+      obs = env_.Step(a).obs;
+    }
+    const auto goal = Site(env_, env_.spec().goals[0]);
+    for (int t = 0; t < env_.max_steps(); ++t) {
+      env_.StepPhysics([&] {
+        const auto a = PushAction(env_, scratch.get(), push);
+        std::array<double, 7> v{};
+        for (size_t j = 0; j < 7; ++j) v[j] = InsertionEnv::kActionScale * a[j];
+        return v;
+      }());
+      const auto tip = Site(env_, env_.spec().tips[0]);
+      ASSERT_GT(tip[2], floor_top - 0.003) << "through the floor at step " << t;
+      ASSERT_LT(std::hypot(tip[0] - goal[0], tip[1] - goal[1]), 0.02) << "through a wall at step " << t;
+    }
+  }
+  // From above, beside the hole: full command down onto the socket's top.
+  auto obs = env_.Reset(12);
+  const auto opening = Site(env_, env_.spec().openings[0]);
+  for (int t = 0; t < env_.max_steps(); ++t) {
+    const auto tip = Site(env_, env_.spec().tips[0]);
+    const std::array<double, 3> to_beside{opening[0] + 0.03 - tip[0], opening[1] - tip[1], -0.2};
+    const auto a = PushAction(env_, scratch.get(), to_beside);
+    env_.Step(a);
+    ASSERT_GT(Site(env_, env_.spec().tips[0])[2], opening[2] - 0.003) << "into the socket's top at step " << t;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Tasks, InsertionTaskTest, ::testing::Values("peg"));
+
+}  // namespace
+}  // namespace ddpgfd::sim
