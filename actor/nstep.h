@@ -11,7 +11,8 @@ namespace ddpgfd::actor {
 struct Episode {
   struct Step {
     std::vector<float> s, a;
-    float r = 0.0f;
+    float r = 0.0f;       // the reward that trains
+    float shaped = 0.0f;  // the shaped reward, kept whichever trains (reports, demonstration logs)
   };
   std::vector<Step> steps;
   std::vector<float> final_obs;  // the state after the last step

@@ -16,3 +16,7 @@ add_executable(bench_replay replay/replay_bench.cc)
 ddpgfd_target_options(bench_replay)
 target_link_libraries(bench_replay PRIVATE ddpgfd::replay benchmark::benchmark CLI11::CLI11
                       nlohmann_json::nlohmann_json)
+
+add_executable(bench_sim sim/sim_bench.cc)
+ddpgfd_target_options(bench_sim)
+target_link_libraries(bench_sim PRIVATE ddpgfd::sim benchmark::benchmark CLI11::CLI11 nlohmann_json::nlohmann_json)

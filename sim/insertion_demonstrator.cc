@@ -54,6 +54,7 @@ std::vector<ArmQ> InsertionDemonstrator::Plan(const std::vector<float>& obs) {
   for (size_t j = 0; j < 7; ++j) q[j] = obs[j];
   mj_resetData(m, d);
   for (int j = 0; j < 7; ++j) d->qpos[m->jnt_qposadr[j]] = q[static_cast<size_t>(j)];
+  SetPassiveJointsToRest(m, d, 7);
   mj_kinematics(m, d);
 
   const size_t n = tips_.size();

@@ -56,8 +56,19 @@ std::vector<float> InsertionEnv::Reset(uint64_t seed) {
   // The arm: home pose plus joint noise, at rest; the plug's own joints at their reference.
   std::normal_distribution<double> noise(0.0, spec_.home_noise);
   for (int j = 0; j < kArmDofs; ++j) d->qpos[j] = spec_.home_q[static_cast<size_t>(j)] + noise(rng);
+  SetPassiveJointsToRest(m, d, kArmDofs);
   mj_forward(m, d);
   steps_ = 0;
+  return Observe();
+}
+
+std::vector<float> InsertionEnv::SetArmPose(const std::array<double, kArmDofs>& q) {
+  mjData* d = data_.get();
+  for (int j = 0; j < kArmDofs; ++j) {
+    d->qpos[model_->jnt_qposadr[j]] = q[static_cast<size_t>(j)];
+    d->qvel[model_->jnt_dofadr[j]] = 0.0;
+  }
+  mj_forward(model_.get(), d);
   return Observe();
 }
 

@@ -58,6 +58,8 @@ class InsertionEnv final : public Environment {
   const mjData* data() const { return data_.get(); }
   mjData* mutable_data() { return data_.get(); }
   int physics_per_control() const { return physics_per_control_; }
+  // Puts the arm at rest at `q` (after Reset; the socket stays) and returns the observation.
+  std::vector<float> SetArmPose(const std::array<double, kArmDofs>& q);
   // Runs one control step's physics with `ctrl` (rad/s per joint) directly.
   void StepPhysics(const std::array<double, kArmDofs>& joint_velocity);
   std::vector<float> Observe() const;

@@ -1,5 +1,6 @@
 #include "sim/insertion_task.h"
 
+#include <cmath>
 #include <map>
 
 #include "common/error.h"
@@ -8,26 +9,39 @@ namespace ddpgfd::sim {
 
 namespace {
 
+InsertionTaskSpec Task(const std::string& name, int sites, double eps, double c_zero, double c_one) {
+  InsertionTaskSpec t;
+  t.name = name;
+  t.model_file = name + ".xml";
+  t.plug_file = name + "_plug.xml";
+  t.plug_body = "plug";
+  for (int i = 0; i < sites; ++i) {
+    t.tips.push_back("tip" + std::to_string(i));
+    t.goals.push_back("goal" + std::to_string(i));
+    t.openings.push_back("opening" + std::to_string(i));
+    t.w_goal.push_back(1.0);
+    t.w_open.push_back(1.0);
+  }
+  t.sparse_eps = eps;
+  // Shaped: r = 0 where c_o + c_g >= c_zero (beyond the start), r = 1 where
+  // it is <= c_one (about eps): beta = 1 / c_zero, alpha = 1 / ln(c_zero / c_one).
+  t.shaped_beta = 1.0 / c_zero;
+  t.shaped_alpha = 1.0 / std::log(c_zero / c_one);
+  return t;
+}
+
 std::map<std::string, InsertionTaskSpec> MakeTasks() {
   std::map<std::string, InsertionTaskSpec> tasks;
-  {
-    // Peg-in-hole: two tip sites on the peg's axis (its spin does not matter).
-    // Start: c ~ 0.3 (r = 0 at 1/beta = 0.33); r = 1 at c = 0.012, about eps.
-    InsertionTaskSpec t;
-    t.name = "peg";
-    t.model_file = "peg.xml";
-    t.plug_file = "peg_plug.xml";
-    t.plug_body = "plug";
-    t.tips = {"tip0", "tip1"};
-    t.goals = {"goal0", "goal1"};
-    t.openings = {"opening0", "opening1"};
-    t.w_goal = {1.0, 1.0};
-    t.w_open = {1.0, 1.0};
-    t.sparse_eps = 0.01;
-    t.shaped_alpha = 0.3;
-    t.shaped_beta = 3.0;
-    tasks[t.name] = t;
-  }
+  // Peg: two sites on the axis (its spin does not matter). Start c ~ 0.38.
+  tasks["peg"] = Task("peg", 2, 0.01, 0.6, 0.012);
+  // Drive: three sites along the leading edge, so its turn about the axis
+  // matters; the bay turns by up to +-0.3 rad. Start c ~ 0.6.
+  tasks["drive"] = Task("drive", 3, 0.015, 0.9, 0.018);
+  tasks["drive"].socket_range_yaw = 0.3;
+  // Clip: both prong tips and the body's end. Start c ~ 0.56.
+  tasks["clip"] = Task("clip", 3, 0.012, 0.85, 0.014);
+  // Cable: the plug at the cable's end, two sites on its axis. Start c ~ 0.3.
+  tasks["cable"] = Task("cable", 2, 0.01, 0.6, 0.012);
   return tasks;
 }
 

@@ -51,14 +51,28 @@ ModelPtr LoadTaskModel(const std::string& dir, const std::string& task_file, con
       std::memcpy(vfs.filedata[i], text.data(), text.size());
     }
   } vfs;
-  vfs.Add(task_file, ReadModelFile(dir, task_file));
-  vfs.Add("sawyer.xml", ReadModelFile(dir, "sawyer.xml"));
-  vfs.Add("sawyer_common.xml", ReadModelFile(dir, "sawyer_common.xml"));
+  // Every model file, so task files may include shared parts (the arm, sockets).
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.path().extension() == ".xml") vfs.Add(entry.path().filename().string(), ReadModelFile(dir, entry.path().filename().string()));
+  }
+  if (ec) throw StartupError("sim: cannot list model directory " + dir + ": " + ec.message());
+  if (mj_findFileVFS(&vfs.vfs, task_file.c_str()) < 0) throw StartupError("sim: no model file " + dir + "/" + task_file);
   vfs.Add("plug.xml", ReadModelFile(dir, plug_file));
   char error[1024] = "";
   mjModel* model = mj_loadXML(task_file.c_str(), &vfs.vfs, error, sizeof error);
   if (model == nullptr) throw StartupError("sim: " + dir + "/" + task_file + ": " + error);
   return ModelPtr(model);
+}
+
+void SetPassiveJointsToRest(const mjModel* m, mjData* d, int first_joint) {
+  for (int j = first_joint; j < m->njnt; ++j) {
+    const int qadr = m->jnt_qposadr[j], vadr = m->jnt_dofadr[j];
+    const int nq = j + 1 < m->njnt ? m->jnt_qposadr[j + 1] - qadr : m->nq - qadr;
+    const int nv = j + 1 < m->njnt ? m->jnt_dofadr[j + 1] - vadr : m->nv - vadr;
+    for (int k = 0; k < nq; ++k) d->qpos[qadr + k] = m->qpos_spring[qadr + k];
+    for (int k = 0; k < nv; ++k) d->qvel[vadr + k] = 0.0;
+  }
 }
 
 }  // namespace ddpgfd::sim

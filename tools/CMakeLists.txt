@@ -1,4 +1,5 @@
 ddpgfd_add_library(tools SOURCES signal_wait.cc DEPS Threads::Threads)
+add_subdirectory(demos)
 add_subdirectory(train)
 
 ddpgfd_add_executable(ddpgfd SOURCES ddpgfd_main.cc DEPS ddpgfd::train)

@@ -1,10 +1,12 @@
-// ddpgfd: the project's command line. `ddpgfd train ...` trains in one process.
+// ddpgfd: the project's command line. `ddpgfd train ...` trains in one process;
+// `ddpgfd demos ...` records demonstrations into a log.
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
 
 #include "common/error.h"
 #include "common/logging.h"
+#include "tools/demos/demo_log.h"
 #include "tools/train/in_process_trainer.h"
 
 using namespace ddpgfd;
@@ -21,10 +23,38 @@ int main(int argc, char** argv) {
   train::RegisterTrainConfig(registry, config);
   registry.Add("log-level", &log_level, "trace|debug|info|warn|error");
   train_cmd->add_flag("--no-demos", no_demos, "no demonstrations: plain DDPG (same machinery)");
+  CLI::App* demos_cmd = app.add_subcommand("demos", "record scripted demonstrations into an LCM log");
+  std::string demo_task = "peg", demo_out;
+  int demo_count = 100;
+  int64_t demo_seed = 1;
+  int demo_n_step = config.n_step;
+  float demo_gamma = config.learner.gamma;
+  demos_cmd->add_option("--task", demo_task, "task: slot, peg, drive, clip, cable")->capture_default_str();
+  demos_cmd->add_option("--count", demo_count, "successful demonstrations to record")->capture_default_str()->check(CLI::Range(1, 100000));
+  demos_cmd->add_option("--seed", demo_seed, "seed of the socket poses and the demonstrator's imperfections")->capture_default_str()->check(CLI::NonNegativeNumber);
+  demos_cmd->add_option("--out", demo_out, "the log to write (LCM event log)")->required();
+  demos_cmd->add_option("--n-step", demo_n_step, "n of the stored n-step fields (train rebuilds them with its own)")->capture_default_str()->check(CLI::Range(1, 1000));
+  demos_cmd->add_option("--gamma", demo_gamma, "discount of the stored n-step fields")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   if (auto code = ParseCommandLine(app, registry, argc, argv, train_cmd)) return *code;
+  if (demos_cmd->parsed()) {
+    try {
+      SetupLogging("ddpgfd", "info");
+      const auto set = demos::RecordDemos(demo_task, demo_count, static_cast<uint64_t>(demo_seed));
+      demos::WriteDemoLog(demo_out, set, demo_n_step, demo_gamma);
+      int64_t steps = 0;
+      for (const auto& e : set.episodes) steps += static_cast<int64_t>(e.steps.size());
+      std::printf("wrote %d %s demonstrations (%d attempts, %.1f steps on average) to %s\n",
+                  static_cast<int>(set.episodes.size()), demo_task.c_str(), set.attempts,
+                  static_cast<double>(steps) / static_cast<double>(set.episodes.size()), demo_out.c_str());
+    } catch (const StartupError& e) {
+      spdlog::critical("{}", e.what());
+      return 2;
+    }
+    return 0;
+  }
   try {
     SetupLogging("ddpgfd", log_level);
-    if (no_demos) config.demos = 0;
+    if (no_demos) config.demos = "0";
     if (config.out.empty()) throw StartupError("--out: an output directory is required");
     config.Validate();
     spdlog::info("effective config:\n{}", registry.Dump());

@@ -18,7 +18,8 @@
       </default>
     </default>
     <default class="world">
-      <geom contype="1" conaffinity="3" rgba="0.6 0.6 0.65 1" condim="3" friction="0.8 0.005 0.0001"/>
+      <geom contype="1" conaffinity="3" rgba="0.6 0.6 0.65 1" condim="3" friction="0.8 0.005 0.0001"
+            solref="0.004 1" solimp="0.95 0.99 0.001"/>
     </default>
     <!-- The plug's own joints (spin, prongs, cable links) are passive. -->
     <default class="plug">
@@ -32,12 +33,12 @@
   <!-- Joint-velocity servos: force = kv (ctrl - qdot), bounded by the effort
        limits; ctrl bounded by the velocity limits (rad/s). -->
   <actuator>
-    <velocity name="v0" joint="j0" kv="60" ctrlrange="-1.74 1.74" forcerange="-80 80"/>
-    <velocity name="v1" joint="j1" kv="60" ctrlrange="-1.328 1.328" forcerange="-80 80"/>
-    <velocity name="v2" joint="j2" kv="30" ctrlrange="-1.957 1.957" forcerange="-40 40"/>
-    <velocity name="v3" joint="j3" kv="30" ctrlrange="-1.957 1.957" forcerange="-40 40"/>
-    <velocity name="v4" joint="j4" kv="8" ctrlrange="-3.485 3.485" forcerange="-9 9"/>
-    <velocity name="v5" joint="j5" kv="8" ctrlrange="-3.485 3.485" forcerange="-9 9"/>
-    <velocity name="v6" joint="j6" kv="8" ctrlrange="-4.545 4.545" forcerange="-9 9"/>
+    <velocity name="v0" joint="j0" kv="200" ctrlrange="-1.74 1.74" forcerange="-80 80"/>
+    <velocity name="v1" joint="j1" kv="200" ctrlrange="-1.328 1.328" forcerange="-80 80"/>
+    <velocity name="v2" joint="j2" kv="120" ctrlrange="-1.957 1.957" forcerange="-40 40"/>
+    <velocity name="v3" joint="j3" kv="120" ctrlrange="-1.957 1.957" forcerange="-40 40"/>
+    <velocity name="v4" joint="j4" kv="40" ctrlrange="-3.485 3.485" forcerange="-9 9"/>
+    <velocity name="v5" joint="j5" kv="40" ctrlrange="-3.485 3.485" forcerange="-9 9"/>
+    <velocity name="v6" joint="j6" kv="40" ctrlrange="-4.545 4.545" forcerange="-9 9"/>
   </actuator>
 </mujoco>

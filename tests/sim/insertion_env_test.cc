@@ -140,12 +140,53 @@ TEST_P(InsertionTaskTest, ScriptedDemonstratorSucceedsOn95PercentOfSeeds) {
   EXPECT_LT(mean_steps, 28.0);
 }
 
+// The socket's hole in its own frame (sim/models/make_sockets.py): half
+// widths, floor top and rim height.
+struct Hole {
+  double wx, wy, floor, rim, wall;
+};
+Hole HoleOf(const std::string& task) {
+  if (task == "drive") return {0.036, 0.006, 0.03, 0.09, 0.02};
+  if (task == "clip") return {0.009, 0.005, 0.03, 0.06, 0.02};
+  return {0.011, 0.011, 0.03, 0.08, 0.03};  // peg, cable
+}
+
+// No plug tip site is inside the socket's material: within its footprint, a
+// tip below the rim is in the hole, and above the floor.
+// Returns whether some tip was over the socket's footprint.
+bool ExpectNothingThroughTheSocket(const InsertionEnv& env, const Hole& hole, int step) {
+  bool any_over = false;
+  const mjData* d = env.data();
+  const int socket = mj_name2id(env.model(), mjOBJ_BODY, "socket");
+  for (const auto& name : env.spec().tips) {
+    const auto world = Site(env, name);
+    double rel[3], local[3];
+    for (int k = 0; k < 3; ++k) rel[k] = world[static_cast<size_t>(k)] - d->xpos[3 * socket + k];
+    mju_mulMatTVec(local, d->xmat + 9 * socket, rel, 3, 3);
+    const bool over_socket = std::abs(local[0]) < hole.wx + hole.wall - 0.003 && std::abs(local[1]) < hole.wy + hole.wall - 0.003;
+    if (!over_socket) continue;
+    any_over = true;
+    EXPECT_GT(local[2], hole.floor - 0.003) << name << " through the floor at step " << step;
+    if (local[2] < hole.rim - 0.003) {
+      EXPECT_LT(std::abs(local[0]), hole.wx + 0.003) << name << " inside a wall at step " << step;
+      EXPECT_LT(std::abs(local[1]), hole.wy + 0.003) << name << " inside a wall at step " << step;
+    }
+  }
+  return any_over;
+}
+
 TEST_P(InsertionTaskTest, PlugCannotBeForcedThroughTheSocket) {
   DataPtr scratch(mj_makeData(env_.model()));
-  const double floor_top = Site(env_, env_.spec().goals[0])[2];
+  const Hole hole = HoleOf(GetParam());
+  auto push = [&](const std::array<double, 3>& offset) {
+    const auto a = PushAction(env_, scratch.get(), offset);
+    std::array<double, 7> v{};
+    for (size_t j = 0; j < 7; ++j) v[j] = InsertionEnv::kActionScale * a[j];
+    env_.StepPhysics(v);
+  };
   // Inside the socket: the demonstration up to just before the goal, then
   // full command down, then sideways, for whole episodes.
-  for (const std::array<double, 3>& push : {std::array<double, 3>{0, 0, -0.2}, {0.2, 0, 0}, {0, -0.2, 0}}) {
+  for (const std::array<double, 3>& offset : {std::array<double, 3>{0, 0, -0.2}, {0.2, 0, 0}, {0, -0.2, 0}}) {
     auto obs = env_.Reset(11);
     demo_.Reset(11);
     for (int t = 0; t < env_.max_steps(); ++t) {
@@ -153,32 +194,34 @@ TEST_P(InsertionTaskTest, PlugCannotBeForcedThroughTheSocket) {
       if (env_.ComputeRewards().goal_distance < 2.5 * env_.spec().sparse_eps) break;
       obs = env_.Step(a).obs;
     }
-    const auto goal = Site(env_, env_.spec().goals[0]);
+    ASSERT_LT(env_.ComputeRewards().goal_distance, 2.5 * env_.spec().sparse_eps) << "the demonstration did not get in";
     for (int t = 0; t < env_.max_steps(); ++t) {
-      env_.StepPhysics([&] {
-        const auto a = PushAction(env_, scratch.get(), push);
-        std::array<double, 7> v{};
-        for (size_t j = 0; j < 7; ++j) v[j] = InsertionEnv::kActionScale * a[j];
-        return v;
-      }());
-      const auto tip = Site(env_, env_.spec().tips[0]);
-      ASSERT_GT(tip[2], floor_top - 0.003) << "through the floor at step " << t;
-      ASSERT_LT(std::hypot(tip[0] - goal[0], tip[1] - goal[1]), 0.02) << "through a wall at step " << t;
+      push(offset);
+      EXPECT_TRUE(ExpectNothingThroughTheSocket(env_, hole, t) || t > 0);  // starts in the hole
     }
   }
-  // From above, beside the hole: full command down onto the socket's top.
-  auto obs = env_.Reset(12);
+  // From above, onto the middle of a wall beside the hole: over it first,
+  // then full command down for a whole episode.
+  env_.Reset(12);
   const auto opening = Site(env_, env_.spec().openings[0]);
-  for (int t = 0; t < env_.max_steps(); ++t) {
+  const double beside = hole.wy + hole.wall / 2;
+  int pressed = 0;  // pushing steps with the plug over the socket: the check is not vacuous
+  for (int t = 0; t < 2 * env_.max_steps(); ++t) {
     const auto tip = Site(env_, env_.spec().tips[0]);
-    const std::array<double, 3> to_beside{opening[0] + 0.03 - tip[0], opening[1] - tip[1], -0.2};
-    const auto a = PushAction(env_, scratch.get(), to_beside);
-    env_.Step(a);
-    ASSERT_GT(Site(env_, env_.spec().tips[0])[2], opening[2] - 0.003) << "into the socket's top at step " << t;
+    const double height = t < env_.max_steps() ? opening[2] + 0.03 - tip[2] : -0.2;
+    const std::array<double, 3> to{opening[0] - tip[0], opening[1] + beside - tip[1], height};
+    if (t < env_.max_steps()) {
+      env_.Step(PushAction(env_, scratch.get(), {0.3 * to[0], 0.3 * to[1], 0.3 * to[2]}));  // settle over the wall
+      ExpectNothingThroughTheSocket(env_, hole, t);
+    } else {
+      push(to);
+      pressed += ExpectNothingThroughTheSocket(env_, hole, t) ? 1 : 0;
+    }
   }
+  EXPECT_GE(pressed, 5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Tasks, InsertionTaskTest, ::testing::Values("peg"));
+INSTANTIATE_TEST_SUITE_P(Tasks, InsertionTaskTest, ::testing::Values("peg", "drive", "clip", "cable"));
 
 }  // namespace
 }  // namespace ddpgfd::sim

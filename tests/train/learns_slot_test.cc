@@ -23,10 +23,10 @@ TrainConfig Budget() {
 
 TEST(LearnsSlot, DdpgfdSucceedsAndDdpgDoesNot) {
   TrainConfig fd = Budget();
-  fd.demos = 10;
+  fd.demos = "10";
   const TrainResult with_demos = Train(fd);
   TrainConfig ddpg = Budget();
-  ddpg.demos = 0;
+  ddpg.demos = "0";
   const TrainResult without = Train(ddpg);
   std::cout << "DDPGfD " << with_demos.final_eval.success_rate << " in " << with_demos.wall_s << " s, DDPG "
             << without.final_eval.success_rate << " in " << without.wall_s << " s\n";

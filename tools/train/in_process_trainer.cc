@@ -13,8 +13,10 @@
 #include "common/error.h"
 #include "common/time.h"
 #include "nn/compute_runtime.h"
+#include "learner/observation_normalizer.h"
 #include "nn/param_file.h"
 #include "sim/environment.h"
+#include "tools/demos/demo_log.h"
 
 namespace ddpgfd::train {
 
@@ -25,8 +27,8 @@ float TrainingReward(const TrainConfig& c, const sim::StepResult& r) {
 }
 
 // Episodes of the deterministic policy (no noise), seeds disjoint from training.
-CurvePoint Evaluate(const TrainConfig& c, learner::DdpgfdLearner& learner, sim::Environment& env, int episodes,
-                    uint64_t seed_base, double* success_steps = nullptr) {
+CurvePoint Evaluate(const TrainConfig& c, learner::DdpgfdLearner& learner, const learner::ObservationNormalizer& norm,
+                    sim::Environment& env, int episodes, uint64_t seed_base, double* success_steps = nullptr) {
   CurvePoint p;
   std::vector<float> action(static_cast<size_t>(env.act_dim()));
   int64_t steps_of_successes = 0;
@@ -35,6 +37,7 @@ CurvePoint Evaluate(const TrainConfig& c, learner::DdpgfdLearner& learner, sim::
     auto obs = env.Reset(seed_base + static_cast<uint64_t>(e));
     double ret = 0.0;
     for (int t = 0; t < env.max_steps(); ++t) {
+      norm.Apply(obs);
       learner.Act(obs.data(), action.data());
       const auto r = env.Step(action);
       ret += TrainingReward(c, r);
@@ -57,7 +60,27 @@ CurvePoint Evaluate(const TrainConfig& c, learner::DdpgfdLearner& learner, sim::
   return p;
 }
 
-void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner::DdpgfdLearner& learner) {
+// Observations of episodes with uniform random actions, from fixed seeds: the
+// same normalizer for every method and run seed of a task.
+learner::ObservationNormalizer MakeNormalizer(sim::Environment& env) {
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<std::vector<float>> samples;
+  std::vector<float> action(static_cast<size_t>(env.act_dim()));
+  for (uint64_t e = 0; e < 20; ++e) {
+    samples.push_back(env.Reset(2'000'000'000ull + e));
+    for (int t = 0; t < env.max_steps(); ++t) {
+      for (auto& a : action) a = u(rng);
+      const auto r = env.Step(action);
+      samples.push_back(r.obs);
+      if (r.terminated || r.truncated) break;
+    }
+  }
+  return learner::ObservationNormalizer::FromSamples(samples);
+}
+
+void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner::DdpgfdLearner& learner,
+                  const learner::ObservationNormalizer& norm) {
   namespace fs = std::filesystem;
   fs::create_directories(c.out);
   {
@@ -67,13 +90,17 @@ void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner
       csv << p.env_step << ',' << p.success_rate << ',' << p.mean_return << ',' << p.mean_shaped << '\n';
     }
   }
-  nn::SaveNetworks(c.out + "/policy.nn", {{"actor", &learner.actor(), nullptr}, {"critic", &learner.critic(), nullptr}});
+  const nn::Mlp normalizer = norm.AsNetwork();
+  nn::SaveNetworks(c.out + "/policy.nn", {{"normalizer", &normalizer, nullptr},
+                                          {"actor", &learner.actor(), nullptr},
+                                          {"critic", &learner.critic(), nullptr}});
   const nlohmann::json summary = {
       {"final_eval_success", result.final_eval.success_rate},
       {"final_eval_mean_return", result.final_eval.mean_return},
       {"final_eval_mean_shaped", result.final_eval.mean_shaped},
       {"final_eval_episodes", c.final_eval_episodes},
       {"steps_per_success", result.success_mean_steps},
+      {"demos", result.demos},
       {"demo_success", result.demo_success},
       {"demo_mean_steps", result.demo_mean_steps},
       {"env_steps", result.env_steps},
@@ -94,7 +121,7 @@ void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner
   std::ofstream(script) << "set terminal pngcairo size 900,500\nset output '" << c.out << "/curve.png'\n"
                         << "set datafile separator ','\nset key bottom right noenhanced\n"
                         << "set xlabel 'environment steps'\nset ylabel 'success rate / shaped reward'\n"
-                        << "set yrange [0:1.05]\nset grid\nset title noenhanced\nset title '" << c.algo << (c.demos ? "" : " (no demos)")
+                        << "set yrange [0:1.05]\nset grid\nset title noenhanced\nset title '" << c.algo << (c.HasDemos() ? "" : " (no demos)")
                         << " on " << c.task << ", " << c.reward << " reward, seed " << c.seed << "'\n"
                         << "plot '" << c.out << "/curve.csv' skip 1 using 1:2 with linespoints lw 2 title 'success rate', "
                         << "'' skip 1 using 1:4 with lines title 'shaped reward at episode end'\n";
@@ -116,65 +143,67 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   c.learner.seed = static_cast<uint64_t>(config.seed);
   c.replay.obs_dim = env->obs_dim();
   c.replay.act_dim = env->act_dim();
-  c.replay.demo_capacity = std::max<int64_t>(1, static_cast<int64_t>(c.demos) * env->max_steps());
+  // Demonstrations: recorded now by the scripted demonstrator, or read from a log.
+  demos::DemoSet demo_set;
+  if (c.HasDemos()) {
+    demo_set = c.DemoCount() > 0 ? demos::RecordDemos(c.task, c.DemoCount(), static_cast<uint64_t>(c.seed))
+                                 : demos::ReadDemoLog(c.demos, c.task);
+  }
+  int64_t demo_steps = 0;
+  for (const auto& e : demo_set.episodes) demo_steps += static_cast<int64_t>(e.steps.size());
+  c.replay.demo_capacity = std::max<int64_t>(1, demo_steps);
+  const learner::ObservationNormalizer norm = MakeNormalizer(*env);
   learner::DdpgfdLearner learner(c.learner);
   replay::PrioritizedReplay replay(c.replay);
   std::mt19937_64 rng(static_cast<uint64_t>(config.seed) * 7919 + 13);
   TrainResult result;
 
-  // Demonstrations: the scripted demonstrator's episodes, kept forever.
-  if (c.demos > 0) {
-    auto demonstrator = sim::MakeDemonstrator(c.task);
-    int successes = 0;
-    int64_t steps = 0;
-    for (int d = 0; d < c.demos; ++d) {
-      const uint64_t seed = 500'000 + static_cast<uint64_t>(config.seed) * 10'000 + static_cast<uint64_t>(d);
-      actor::Episode episode;
-      auto obs = env->Reset(seed);
-      demonstrator->Reset(seed);
-      for (int t = 0; t < env->max_steps(); ++t) {
-        const auto a = demonstrator->Act(obs);
-        const auto r = env->Step(a);
-        episode.steps.push_back({obs, a, TrainingReward(c, r)});
-        obs = r.obs;
-        if (r.terminated || r.truncated) {
-          episode.terminated = r.terminated;
-          successes += r.success;
-          break;
-        }
+  // Demonstrations, kept forever; their n-step fields are rebuilt with this
+  // run's n and gamma, and their reward is the one this run trains on.
+  if (!demo_set.episodes.empty()) {
+    for (actor::Episode episode : demo_set.episodes) {
+      for (auto& step : episode.steps) {
+        norm.Apply(step.s);
+        if (c.reward == "shaped") step.r = step.shaped;
       }
-      episode.final_obs = obs;
-      steps += static_cast<int64_t>(episode.steps.size());
-      for (const auto& t : actor::BuildTransitions(episode, c.n_step, c.learner.gamma, true, -1)) replay.AddDemo(t);
+      norm.Apply(episode.final_obs);
+      for (const auto& t : actor::BuildTransitions(episode, c.n_step, c.learner.gamma, true, -1)) {
+        if (!replay.AddDemo(t)) throw StartupError("--demos: more demonstration steps than the demonstration region holds");
+      }
     }
-    result.demo_success = static_cast<double>(successes) / c.demos;
-    result.demo_mean_steps = static_cast<double>(steps) / c.demos;
+    result.demos = static_cast<int>(demo_set.episodes.size());
+    result.demo_success = static_cast<double>(demo_set.episodes.size()) / std::max(1, demo_set.attempts);
+    result.demo_mean_steps = static_cast<double>(demo_steps) / static_cast<double>(demo_set.episodes.size());
   }
 
   replay::ReplaySample sample;
   std::vector<double> priorities;
+  learner::UpdateMetrics last;  // of the latest update, for the progress line
   auto learn = [&](bool demos_only) {
     if (!replay.Sample(c.batch, c.beta, rng, sample, demos_only)) return;
     if (c.algo == "bc") {
-      learner.BehaviourCloningStep(sample.batch);
+      last.actor_loss = learner.BehaviourCloningStep(sample.batch);
       return;
     }
-    learner.Update(sample.batch, &priorities);
+    last = learner.Update(sample.batch, &priorities);
     for (size_t i = 0; i < sample.keys.size(); ++i) replay.UpdatePriority(sample.keys[i], priorities[i]);
   };
-  for (int k = 0; k < c.pretrain_updates && c.demos > 0; ++k) learn(true);
+  for (int k = 0; k < c.pretrain_updates && c.HasDemos(); ++k) learn(true);
 
   const uint64_t eval_seed = 1'000'000'000ull + static_cast<uint64_t>(config.seed) * 100'000;
   auto record = [&](int64_t step) {
-    CurvePoint p = Evaluate(c, learner, *env, c.eval_episodes, eval_seed);
+    CurvePoint p = Evaluate(c, learner, norm, *env, c.eval_episodes, eval_seed);
     p.env_step = step;
     result.curve.push_back(p);
     if (progress) {
       char line[200];
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::snprintf(line, sizeof(line), "step %6ld/%ld  updates %7ld  success %5.1f%%  return %6.2f  shaped %.3f  %.0fs",
+      std::snprintf(line, sizeof(line),
+                    "step %6ld/%ld  updates %7ld  success %5.1f%%  return %6.2f  shaped %.3f  Q %.2f  |td| %.3f  "
+                    "demos %.2f  %.0fs",
                     static_cast<long>(step), static_cast<long>(c.env_steps), static_cast<long>(learner.updates()),
-                    100.0 * p.success_rate, p.mean_return, p.mean_shaped, elapsed);
+                    100.0 * p.success_rate, p.mean_return, p.mean_shaped, last.mean_q, last.mean_abs_td,
+                    last.demo_fraction, elapsed);
       progress(line);
     }
   };
@@ -184,7 +213,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   std::vector<float> action(static_cast<size_t>(env->act_dim()));
   uint64_t episode_seed = static_cast<uint64_t>(config.seed) * 1'000'003ull;
   actor::Episode episode;
-  auto obs = env->Reset(episode_seed++);
+  auto obs = norm.Applied(env->Reset(episode_seed++));
   for (int64_t step = 1; step <= c.env_steps; ++step) {
     if (c.algo == "bc") {
       for (int u = 0; u < c.updates_per_step; ++u) learn(true);  // BC never acts while learning
@@ -192,8 +221,8 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
       learner.Act(obs.data(), action.data());
       for (auto& a : action) a = std::clamp(a + noise(rng), -1.0f, 1.0f);
       const auto r = env->Step(action);
-      episode.steps.push_back({obs, action, TrainingReward(c, r)});
-      obs = r.obs;
+      episode.steps.push_back({obs, action, TrainingReward(c, r), r.shaped_reward});
+      obs = norm.Applied(r.obs);
       if (r.terminated || r.truncated) {
         episode.terminated = r.terminated;
         episode.final_obs = obs;
@@ -201,7 +230,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
           replay.Add(t);
         }
         episode = {};
-        obs = env->Reset(episode_seed++);
+        obs = norm.Applied(env->Reset(episode_seed++));
       }
       if (replay.size() >= c.batch) {
         for (int u = 0; u < c.updates_per_step; ++u) learn(false);
@@ -210,12 +239,12 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
     if (step % c.eval_every == 0) record(step);
   }
 
-  result.final_eval = Evaluate(c, learner, *env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
+  result.final_eval = Evaluate(c, learner, norm, *env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
   result.final_eval.env_step = c.env_steps;
   result.env_steps = c.algo == "bc" ? 0 : c.env_steps;
   result.updates = learner.updates();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!c.out.empty()) WriteOutputs(c, result, learner);
+  if (!c.out.empty()) WriteOutputs(c, result, learner, norm);
   return result;
 }
 

@@ -18,7 +18,8 @@ struct CurvePoint {
 struct TrainResult {
   std::vector<CurvePoint> curve;
   CurvePoint final_eval;        // final_eval_episodes episodes, no noise
-  double demo_success = 0;      // of the scripted demonstrations
+  int demos = 0;                // demonstrations loaded
+  double demo_success = 0;      // of the scripted demonstrator's attempts (1 for a log)
   double demo_mean_steps = 0;
   double success_mean_steps = 0;  // steps of the final evaluation's successful episodes
   int64_t env_steps = 0;

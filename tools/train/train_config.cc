@@ -1,5 +1,8 @@
 #include "tools/train/train_config.h"
 
+#include <algorithm>
+#include <filesystem>
+
 #include "common/error.h"
 
 namespace ddpgfd::train {
@@ -8,8 +11,10 @@ void TrainConfig::Validate() const {
   if (seed < 0) throw StartupError("--seed: must be >= 0");
   if (reward != "sparse" && reward != "shaped") throw StartupError("--reward: '" + reward + "' is not sparse or shaped");
   if (algo != "ddpgfd" && algo != "bc") throw StartupError("--algo: '" + algo + "' is not ddpgfd or bc");
-  if (demos < 0 || demos > 100000) throw StartupError("--demos: must be in [0, 100000]");
-  if (algo == "bc" && demos == 0) throw StartupError("--algo bc needs demonstrations (--demos > 0)");
+  if (demos.empty()) throw StartupError("--demos: a number or a demonstration log");
+  if (const int n = DemoCount(); n > 100000) throw StartupError("--demos: at most 100000 scripted demonstrations");
+  if (DemoCount() < 0 && !std::filesystem::exists(demos)) throw StartupError("--demos: no such file '" + demos + "'");
+  if (algo == "bc" && !HasDemos()) throw StartupError("--algo bc needs demonstrations (--demos)");
   if (threads < 1 || threads > 256) throw StartupError("--threads: must be in [1, 256]");
   if (env_steps < 1) throw StartupError("--env-steps: must be >= 1");
   if (updates_per_step < 0 || updates_per_step > 1000) throw StartupError("--updates-per-step: must be in [0, 1000]");
@@ -23,11 +28,18 @@ void TrainConfig::Validate() const {
   if (final_eval_episodes < 1) throw StartupError("--final-eval-episodes: must be >= 1");
 }
 
+int TrainConfig::DemoCount() const {
+  if (demos.empty() || demos.size() > 9 || !std::all_of(demos.begin(), demos.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
+    return -1;
+  }
+  return std::stoi(demos);
+}
+
 void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
-  r.Add("task", &c.task, "task to train (slot)");
+  r.Add("task", &c.task, "task to train: slot, peg, drive, clip, cable");
   r.Add("reward", &c.reward, "sparse | shaped");
   r.Add("algo", &c.algo, "ddpgfd | bc");
-  r.Add("demos", &c.demos, "number of scripted demonstrations");
+  r.Add("demos", &c.demos, "N scripted demonstrations, or a demonstration log (ddpgfd demos)");
   r.Add("seed", &c.seed, "random seed");
   r.Add("threads", &c.threads, "threads for the network products (Eigen/OpenMP)");
   r.Add("out", &c.out, "output directory: curve.csv, summary.json, policy.nn, curve.png");

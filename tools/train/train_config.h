@@ -15,7 +15,10 @@ struct TrainConfig {
   std::string task = "slot";
   std::string reward = "sparse";    // sparse | shaped: the reward that trains
   std::string algo = "ddpgfd";      // ddpgfd (DDPG when demos = 0) | bc (behaviour cloning)
-  int32_t demos = 10;               // scripted demonstrations loaded before training
+  // Demonstrations loaded before training: a number N (the scripted
+  // demonstrator records N successful episodes now) or a demonstration log
+  // written by `ddpgfd demos`; "0" for none (plain DDPG).
+  std::string demos = "10";
   int64_t seed = 1;
   int32_t threads = 1;              // Eigen threads of the network products
   int64_t env_steps = 3000;
@@ -33,6 +36,9 @@ struct TrainConfig {
   replay::ReplayConfig replay;
 
   void Validate() const;  // throws StartupError naming the field
+  // N when `demos` is a number, -1 when it names a log file.
+  int DemoCount() const;
+  bool HasDemos() const { return DemoCount() != 0; }
 };
 
 // Declares the fields for flags and TOML: top-level keys are the flags of

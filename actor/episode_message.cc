@@ -1,0 +1,77 @@
+#include "actor/episode_message.h"
+
+#include <cmath>
+
+namespace ddpgfd::actor {
+
+ddpgfd_msgs::transition_batch_t EpisodeToBatch(const Episode& episode, int n, float gamma, bool is_demo,
+                                               int64_t policy_version, int32_t actor_id, int64_t episode_id) {
+  const auto transitions = BuildTransitions(episode, n, gamma, is_demo, policy_version);
+  ddpgfd_msgs::transition_batch_t batch{};
+  batch.actor_id = actor_id;
+  batch.episode_id = episode_id;
+  batch.first_step = 0;
+  batch.num_transitions = static_cast<int32_t>(transitions.size());
+  for (size_t i = 0; i < transitions.size(); ++i) {
+    const replay::Transition& t = transitions[i];
+    ddpgfd_msgs::transition_t m{};
+    m.obs_dim = static_cast<int32_t>(t.s.size());
+    m.act_dim = static_cast<int32_t>(t.a.size());
+    m.episode_step = t.episode_step;
+    m.s = t.s;
+    m.a = t.a;
+    m.r = t.r;
+    m.shaped_r = episode.steps[i].shaped;
+    m.s_next = t.s_next;
+    m.done = t.done;
+    m.n = t.n;
+    m.n_step_return = t.n_step_return;
+    m.s_n = t.s_n;
+    m.gamma_n = t.gamma_n;
+    m.n_step_done = t.n_step_done;
+    m.is_demo = t.is_demo;
+    m.policy_version = t.policy_version;
+    batch.transitions.push_back(std::move(m));
+  }
+  return batch;
+}
+
+namespace {
+
+bool Finite(const std::vector<float>& v) {
+  for (float x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string BatchToEpisode(const ddpgfd_msgs::transition_batch_t& batch, Episode* episode) {
+  if (batch.num_transitions < 1 || static_cast<size_t>(batch.num_transitions) != batch.transitions.size()) {
+    return "an episode needs at least one transition";
+  }
+  if (batch.first_step != 0) return "batch does not start the episode (first_step " + std::to_string(batch.first_step) + ")";
+  Episode e;
+  const auto& first = batch.transitions.front();
+  for (size_t i = 0; i < batch.transitions.size(); ++i) {
+    const auto& t = batch.transitions[i];
+    const std::string at = "transition " + std::to_string(i) + ": ";
+    if (t.obs_dim != first.obs_dim || t.act_dim != first.act_dim || t.obs_dim < 1 || t.act_dim < 1) {
+      return at + "observation or action size differs within the episode";
+    }
+    if (t.episode_step != static_cast<int64_t>(i)) return at + "steps out of order";
+    if (!Finite(t.s) || !Finite(t.a) || !Finite(t.s_next) || !std::isfinite(t.r) || !std::isfinite(t.shaped_r)) {
+      return at + "non-finite value";
+    }
+    if (i > 0 && batch.transitions[i - 1].s_next != t.s) return at + "does not continue from the previous step";
+    if (t.done && i + 1 != batch.transitions.size()) return at + "terminal before the episode's end";
+    e.steps.push_back({t.s, t.a, t.r, t.shaped_r});
+  }
+  e.final_obs = batch.transitions.back().s_next;
+  e.terminated = batch.transitions.back().done;
+  *episode = std::move(e);
+  return "";
+}
+
+}  // namespace ddpgfd::actor

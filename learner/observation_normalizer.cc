@@ -1,0 +1,68 @@
+#include "learner/observation_normalizer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace ddpgfd::learner {
+
+ObservationNormalizer ObservationNormalizer::FromSamples(const std::vector<std::vector<float>>& observations) {
+  if (observations.empty()) throw std::invalid_argument("ObservationNormalizer: no observations");
+  const size_t dim = observations.front().size();
+  std::vector<double> sum(dim, 0.0), sum2(dim, 0.0);
+  for (const auto& o : observations) {
+    if (o.size() != dim) throw std::invalid_argument("ObservationNormalizer: observations differ in size");
+    for (size_t i = 0; i < dim; ++i) {
+      sum[i] += o[i];
+      sum2[i] += static_cast<double>(o[i]) * o[i];
+    }
+  }
+  ObservationNormalizer n;
+  const auto count = static_cast<double>(observations.size());
+  for (size_t i = 0; i < dim; ++i) {
+    const double mean = sum[i] / count;
+    const double var = std::max(0.0, sum2[i] / count - mean * mean);
+    const double std = std::sqrt(var);
+    n.mean_.push_back(static_cast<float>(mean));
+    n.inv_std_.push_back(std > 1e-6 ? static_cast<float>(1.0 / std) : 1.0f);
+  }
+  return n;
+}
+
+ObservationNormalizer ObservationNormalizer::Identity(int dim) {
+  ObservationNormalizer n;
+  n.mean_.assign(static_cast<size_t>(dim), 0.0f);
+  n.inv_std_.assign(static_cast<size_t>(dim), 1.0f);
+  return n;
+}
+
+void ObservationNormalizer::Apply(std::vector<float>& obs) const {
+  if (obs.size() != mean_.size()) throw std::invalid_argument("ObservationNormalizer: wrong observation size");
+  for (size_t i = 0; i < obs.size(); ++i) obs[i] = std::clamp((obs[i] - mean_[i]) * inv_std_[i], -kClip, kClip);
+}
+
+nn::Mlp ObservationNormalizer::AsNetwork() const {
+  const int dim = static_cast<int>(mean_.size());
+  nn::Mlp net(nn::MlpSpec{{dim, dim}, nn::Activation::kLinear}, 0);
+  net.params().setZero();
+  for (int i = 0; i < dim; ++i) {
+    net.params()[static_cast<Eigen::Index>(i) * dim + i] = inv_std_[static_cast<size_t>(i)];  // W row-major
+    net.params()[static_cast<Eigen::Index>(dim) * dim + i] = -mean_[static_cast<size_t>(i)] * inv_std_[static_cast<size_t>(i)];
+  }
+  return net;
+}
+
+ObservationNormalizer ObservationNormalizer::FromNetwork(const nn::Mlp& net) {
+  const auto& spec = net.spec();
+  if (spec.sizes.size() != 2 || spec.sizes[0] != spec.sizes[1]) throw std::invalid_argument("normalizer: not a square linear layer");
+  const int dim = spec.sizes[0];
+  ObservationNormalizer n;
+  for (int i = 0; i < dim; ++i) {
+    const float inv = net.params()[static_cast<Eigen::Index>(i) * dim + i];
+    n.inv_std_.push_back(inv);
+    n.mean_.push_back(-net.params()[static_cast<Eigen::Index>(dim) * dim + i] / inv);
+  }
+  return n;
+}
+
+}  // namespace ddpgfd::learner
