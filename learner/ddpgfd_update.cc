@@ -67,7 +67,8 @@ void DdpgfdLearner::Act(const float* obs, float* action) {
   for (int i = 0; i < config_.act_dim; ++i) action[i] = out(i, 0);
 }
 
-UpdateMetrics DdpgfdLearner::Update(const replay::TransitionBatch& batch, std::vector<double>* priorities) {
+UpdateMetrics DdpgfdLearner::Update(const replay::TransitionBatch& batch, std::vector<double>* priorities,
+                                    bool update_actor) {
   const int B = batch.size();
   const int obs = config_.obs_dim, act = config_.act_dim;
   const float gamma = config_.gamma;
@@ -132,7 +133,7 @@ UpdateMetrics DdpgfdLearner::Update(const replay::TransitionBatch& batch, std::v
   actor_.Backward(dpi_, actor_ws_, /*accumulate_params=*/true, /*input_grad=*/false);
   actor_.AddL2Grad(config_.lambda2);
   critic_adam_.Step(critic_.params(), critic_.grads());
-  actor_adam_.Step(actor_.params(), actor_.grads());
+  if (update_actor) actor_adam_.Step(actor_.params(), actor_.grads());
 
   // Priorities: p_i = delta_1^2 + lambda3 |grad_a Q(s_i, pi(s_i))|^2 + eps (+ eps_D).
   if (priorities != nullptr) {

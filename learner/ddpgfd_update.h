@@ -53,7 +53,9 @@ class DdpgfdLearner {
 
   // One update on a minibatch (weights in batch.weight). Writes one new priority
   // per item: delta_1^2 + lambda3 |grad_a Q(s, pi(s))|^2 + eps (+ eps_demo).
-  UpdateMetrics Update(const replay::TransitionBatch& batch, std::vector<double>* priorities);
+  // update_actor = false steps the critic only (critic pre-training on
+  // demonstrations); the priorities still use grad_a Q at pi(s).
+  UpdateMetrics Update(const replay::TransitionBatch& batch, std::vector<double>* priorities, bool update_actor = true);
 
   // Supervised imitation step (the behaviour-cloning baseline): L2 between
   // pi(s) and the batch actions, + lambda2 L2reg. Returns the loss.

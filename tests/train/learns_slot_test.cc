@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "nn/param_file.h"
+#include "tools/demos/demo_log.h"
 #include "tools/train/in_process_trainer.h"
 
 namespace ddpgfd::train {
@@ -66,6 +68,55 @@ TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
   EXPECT_GT(std::filesystem::file_size(c.out + "/curve.png"), 1000u);
 }
 
+TEST(LearnsSlot, TrainingFromADemonstrationLogEqualsRecordingInProcess) {
+  // The same demonstrations through an LCM log (rebuilt n-step fields, the
+  // run's reward) train exactly as when recorded in the process.
+  const std::string log = ::testing::TempDir() + "/ddpgfd_slot_demos.lcmlog";
+  TrainConfig in_process = Budget();
+  in_process.env_steps = 300;
+  in_process.eval_every = 100;
+  in_process.demos = "10";
+  // What Train records for seed 1, stored with other n-step settings.
+  demos::WriteDemoLog(log, demos::RecordDemos("slot", 10, 1), 3, 0.5f);
+  TrainConfig from_log = in_process;
+  from_log.demos = log;
+  const TrainResult a = Train(in_process);
+  const TrainResult b = Train(from_log);
+  EXPECT_EQ(b.demos, 10);
+  EXPECT_EQ(a.demo_mean_steps, b.demo_mean_steps);
+  ASSERT_EQ(a.curve.size(), b.curve.size());
+  for (size_t i = 0; i < a.curve.size(); ++i) {
+    EXPECT_EQ(a.curve[i].success_rate, b.curve[i].success_rate);
+    EXPECT_EQ(a.curve[i].mean_return, b.curve[i].mean_return);
+  }
+  EXPECT_EQ(a.final_eval.mean_shaped, b.final_eval.mean_shaped);
+  // A log of another task is refused by name.
+  TrainConfig wrong = in_process;
+  wrong.task = "peg";
+  wrong.demos = log;
+  try {
+    Train(wrong);
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("not 'peg'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LearnsSlot, PolicyFileCarriesTheObservationNormalizer) {
+  TrainConfig c = Budget();
+  c.env_steps = 50;
+  c.eval_every = 50;
+  c.hidden = {"32", "16"};
+  c.out = ::testing::TempDir() + "/ddpgfd_train_norm";
+  Train(c);
+  const auto networks = nn::LoadNetworks(c.out + "/policy.nn");
+  ASSERT_EQ(networks.size(), 3u);
+  EXPECT_EQ(networks[0].name, "normalizer");
+  EXPECT_EQ(networks[0].network.spec().sizes, (std::vector<int>{2, 2}));
+  EXPECT_EQ(networks[1].name, "actor");
+  EXPECT_EQ(networks[1].network.spec().sizes, (std::vector<int>{2, 32, 16, 2}));
+}
+
 TEST(LearnsSlot, BadConfigNamesTheFlag) {
   TrainConfig c = Budget();
   c.reward = "dense";
@@ -74,6 +125,18 @@ TEST(LearnsSlot, BadConfigNamesTheFlag) {
     FAIL();
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("--reward"), std::string::npos);
+  }
+  for (const auto& [field, expect] : std::vector<std::pair<std::string, std::string>>{
+           {"demos", "--demos"}, {"hidden", "--hidden"}}) {
+    TrainConfig bad = Budget();
+    if (field == "demos") bad.demos = "/no/such/demos.lcmlog";
+    if (field == "hidden") bad.hidden = {"64", "x"};
+    try {
+      Train(bad);
+      ADD_FAILURE() << field;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -141,6 +141,9 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   c.learner.obs_dim = env->obs_dim();
   c.learner.act_dim = env->act_dim();
   c.learner.seed = static_cast<uint64_t>(config.seed);
+  c.learner.actor_hidden.clear();
+  for (const auto& h : c.hidden) c.learner.actor_hidden.push_back(std::stoi(h));
+  c.learner.critic_hidden = c.learner.actor_hidden;
   c.replay.obs_dim = env->obs_dim();
   c.replay.act_dim = env->act_dim();
   // Demonstrations: recorded now by the scripted demonstrator, or read from a log.
@@ -179,16 +182,16 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   replay::ReplaySample sample;
   std::vector<double> priorities;
   learner::UpdateMetrics last;  // of the latest update, for the progress line
-  auto learn = [&](bool demos_only) {
+  auto learn = [&](bool demos_only, bool update_actor = true) {
     if (!replay.Sample(c.batch, c.beta, rng, sample, demos_only)) return;
     if (c.algo == "bc") {
       last.actor_loss = learner.BehaviourCloningStep(sample.batch);
       return;
     }
-    last = learner.Update(sample.batch, &priorities);
+    last = learner.Update(sample.batch, &priorities, update_actor);
     for (size_t i = 0; i < sample.keys.size(); ++i) replay.UpdatePriority(sample.keys[i], priorities[i]);
   };
-  for (int k = 0; k < c.pretrain_updates && c.HasDemos(); ++k) learn(true);
+  for (int k = 0; k < c.pretrain_updates && c.HasDemos(); ++k) learn(true, !c.pretrain_critic_only);
 
   const uint64_t eval_seed = 1'000'000'000ull + static_cast<uint64_t>(config.seed) * 100'000;
   auto record = [&](int64_t step) {

@@ -19,6 +19,13 @@ void TrainConfig::Validate() const {
   if (env_steps < 1) throw StartupError("--env-steps: must be >= 1");
   if (updates_per_step < 0 || updates_per_step > 1000) throw StartupError("--updates-per-step: must be in [0, 1000]");
   if (batch < 1 || batch > 65536) throw StartupError("--batch: must be in [1, 65536]");
+  if (hidden.empty()) throw StartupError("--hidden: at least one hidden layer");
+  for (const auto& h : hidden) {
+    if (h.empty() || h.size() > 5 || !std::all_of(h.begin(), h.end(), [](char ch) { return ch >= '0' && ch <= '9'; }) ||
+        std::stoi(h) < 1) {
+      throw StartupError("--hidden: '" + h + "' is not a layer width (1..99999)");
+    }
+  }
   if (n_step < 1 || n_step > 1000) throw StartupError("--n-step: must be in [1, 1000]");
   if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("--noise: must be in [0, 10]");
   if (pretrain_updates < 0) throw StartupError("--pretrain-updates: must be >= 0");
@@ -46,9 +53,11 @@ void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
   r.Add("env-steps", &c.env_steps, "environment steps to train for");
   r.Add("updates-per-step", &c.updates_per_step, "learning updates per environment step");
   r.Add("batch", &c.batch, "minibatch size");
+  r.Add("hidden", &c.hidden, "hidden layer widths of actor and critic (e.g. --hidden 256 256)");
   r.Add("n-step", &c.n_step, "n of the n-step return");
   r.Add("noise", &c.noise, "std of the Gaussian action noise");
   r.Add("pretrain-updates", &c.pretrain_updates, "demonstration-only updates before acting");
+  r.Add("pretrain-critic-only", &c.pretrain_critic_only, "pre-training steps the critic only");
   r.Add("beta", &c.beta, "importance-sampling exponent");
   r.Add("eval-every", &c.eval_every, "env steps between evaluations (curve points)");
   r.Add("eval-episodes", &c.eval_episodes, "episodes per curve point");

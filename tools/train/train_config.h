@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/config/config_registry.h"
 #include "learner/ddpgfd_update.h"
@@ -24,9 +25,11 @@ struct TrainConfig {
   int64_t env_steps = 3000;
   int32_t updates_per_step = 20;    // learning updates per environment step (paper: 40)
   int32_t batch = 64;
+  std::vector<std::string> hidden{"64", "64"};  // hidden layer widths of actor and critic
   int32_t n_step = 10;
   double noise = 0.3;               // std of the Gaussian action noise
   int32_t pretrain_updates = 500;   // demonstration-only updates before acting
+  bool pretrain_critic_only = false; // pre-training steps the critic only (the actor starts untrained)
   double beta = 1.0;                // importance-sampling exponent
   int64_t eval_every = 250;         // env steps between curve points
   int32_t eval_episodes = 20;
