@@ -44,7 +44,10 @@ int main(int argc, char** argv) {
     })->MinTime(min_time)->UseRealTime();
     benchmark::RegisterBenchmark(("raw/" + task).c_str(), [task](benchmark::State& state) {
       // The same model and state, advanced by bare mj_step with the same
-      // control, no compensation, no observation, no rewards.
+      // kind of control; no observation, no rewards. The arm's bias forces of
+      // the previous step are applied (a 7-number copy) so that it does not
+      // sag onto the table, which would make the two loops simulate
+      // different contacts.
       sim::InsertionEnv env(sim::GetInsertionTask(task));
       env.Reset(1);
       const mjModel* m = env.model();
@@ -55,7 +58,10 @@ int main(int argc, char** argv) {
       int steps = 0;
       for (auto _ : state) {
         for (int j = 0; j < 7; ++j) d->ctrl[j] = u(rng);
-        for (int k = 0; k < n; ++k) mj_step(m, d);
+        for (int k = 0; k < n; ++k) {
+          mj_step(m, d);
+          for (int j = 0; j < 7; ++j) d->qfrc_applied[j] = d->qfrc_bias[j];
+        }
         if (++steps % sim::InsertionEnv::kMaxSteps == 0) {
           state.PauseTiming();
           env.Reset(static_cast<uint64_t>(steps));

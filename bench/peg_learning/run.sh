@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# bench/run peg-learning [--env-steps K] [--seeds "1 2 3"] [--out DIR] [--jobs J]
+# DDPGfD sparse with 100 demonstrations vs DDPG sparse without vs DDPG shaped
+# vs BC on the same demonstrations, each seed a separate `ddpgfd train` run;
+# then bench/peg_learning/aggregate.py: curves.csv, summary.csv, curves.png,
+# and the JSON line. Long: started by hand, documented in docs/RESULTS.md.
+set -euo pipefail
+build="$1"; shift
+env_steps=30000
+seeds="1 2 3"
+out="bench/results/peg-learning-$(date -u +%Y%m%dT%H%M%SZ)"
+jobs=$(nproc)
+extra=()
+while (($#)); do
+  case "$1" in
+    --env-steps) env_steps="$2"; shift 2 ;;
+    --seeds) seeds="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --jobs) jobs="$2"; shift 2 ;;
+    *) extra+=("$1"); shift ;;
+  esac
+done
+mkdir -p "$out"
+ddpgfd="$build/tools/ddpgfd"
+demos="$out/peg-demos-100.lcmlog"
+"$ddpgfd" demos --task peg --count 100 --seed 7 --out "$demos" >&2
+common=(--task peg --env-steps "$env_steps" --log-level warn "${extra[@]}")
+runs=()
+for seed in $seeds; do
+  runs+=("ddpgfd_sparse-seed$seed|--reward sparse --demos $demos --seed $seed")
+  runs+=("ddpg_sparse-seed$seed|--reward sparse --no-demos --seed $seed")
+  runs+=("ddpg_shaped-seed$seed|--reward shaped --no-demos --seed $seed")
+  runs+=("bc-seed$seed|--algo bc --demos $demos --seed $seed")
+done
+printf '%s\n' "${runs[@]}" | xargs -P "$jobs" -I{} bash -c '
+  name="${1%%|*}"; args="${1#*|}"
+  echo "peg-learning: $name" >&2
+  "$2" train $args --out "$3/$name" "${@:4}" > "$3/$name.log" 2>&1 || echo "peg-learning: $name failed (see $3/$name.log)" >&2
+' _ {} "$ddpgfd" "$out" "${common[@]}"
+/usr/bin/python3 bench/peg_learning/aggregate.py "$out"
