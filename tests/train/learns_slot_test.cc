@@ -102,6 +102,31 @@ TEST(LearnsSlot, TrainingFromADemonstrationLogEqualsRecordingInProcess) {
   }
 }
 
+TEST(LearnsSlot, EvaluationsDoNotDisturbTraining) {
+  // Curve points every 20 or every 120 steps: the same training, so the same
+  // policy, bit for bit (evaluations run in their own environment).
+  TrainConfig often = Budget();
+  often.env_steps = 120;
+  often.eval_every = 20;
+  often.eval_episodes = 2;
+  often.final_eval_episodes = 2;
+  often.out = ::testing::TempDir() + "/ddpgfd_eval_often";
+  TrainConfig rarely = often;
+  rarely.eval_every = 120;
+  rarely.out = ::testing::TempDir() + "/ddpgfd_eval_rarely";
+  const TrainResult a = Train(often);
+  const TrainResult b = Train(rarely);
+  EXPECT_EQ(a.curve.size(), 7u);
+  EXPECT_EQ(b.curve.size(), 2u);
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string policy_a = bytes(often.out + "/policy.nn");
+  EXPECT_GT(policy_a.size(), 1000u);
+  EXPECT_TRUE(policy_a == bytes(rarely.out + "/policy.nn"));
+}
+
 TEST(LearnsSlot, PolicyFileCarriesTheObservationNormalizer) {
   TrainConfig c = Budget();
   c.env_steps = 50;

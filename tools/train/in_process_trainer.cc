@@ -156,6 +156,9 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   for (const auto& e : demo_set.episodes) demo_steps += static_cast<int64_t>(e.steps.size());
   c.replay.demo_capacity = std::max<int64_t>(1, demo_steps);
   const learner::ObservationNormalizer norm = MakeNormalizer(*env);
+  // Evaluations run in their own environment: the training episode in
+  // progress must continue from where it was.
+  auto eval_env = sim::MakeEnvironment(config.task);
   learner::DdpgfdLearner learner(c.learner);
   replay::PrioritizedReplay replay(c.replay);
   std::mt19937_64 rng(static_cast<uint64_t>(config.seed) * 7919 + 13);
@@ -195,7 +198,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
 
   const uint64_t eval_seed = 1'000'000'000ull + static_cast<uint64_t>(config.seed) * 100'000;
   auto record = [&](int64_t step) {
-    CurvePoint p = Evaluate(c, learner, norm, *env, c.eval_episodes, eval_seed);
+    CurvePoint p = Evaluate(c, learner, norm, *eval_env, c.eval_episodes, eval_seed);
     p.env_step = step;
     result.curve.push_back(p);
     if (progress) {
@@ -242,7 +245,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
     if (step % c.eval_every == 0) record(step);
   }
 
-  result.final_eval = Evaluate(c, learner, norm, *env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
+  result.final_eval = Evaluate(c, learner, norm, *eval_env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
   result.final_eval.env_step = c.env_steps;
   result.env_steps = c.algo == "bc" ? 0 : c.env_steps;
   result.updates = learner.updates();
