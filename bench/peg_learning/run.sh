@@ -6,7 +6,7 @@
 # and the JSON line. Long: started by hand, documented in docs/RESULTS.md.
 set -euo pipefail
 build="$1"; shift
-env_steps=30000
+env_steps=100000
 seeds="1 2 3"
 out="bench/results/peg-learning-$(date -u +%Y%m%dT%H%M%SZ)"
 jobs=$(nproc)
@@ -24,14 +24,16 @@ mkdir -p "$out"
 ddpgfd="$build/tools/ddpgfd"
 demos="$out/peg-demos-100.lcmlog"
 "$ddpgfd" demos --task peg --count 100 --seed 7 --out "$demos" >&2
-common=(--task peg --env-steps "$env_steps" --log-level warn "${extra[@]}")
-runs=()
-for seed in $seeds; do
-  runs+=("ddpgfd_sparse-seed$seed|--reward sparse --demos $demos --seed $seed")
-  runs+=("ddpg_sparse-seed$seed|--reward sparse --no-demos --seed $seed")
-  runs+=("ddpg_shaped-seed$seed|--reward shaped --no-demos --seed $seed")
-  runs+=("bc-seed$seed|--algo bc --demos $demos --seed $seed")
-done
+# The peg settings measured to learn (docs/RESULTS.md): gamma 0.9 (0.97
+# over-estimates and diverges at this replay ratio), eps_D 1.0, 10 updates per
+# env step; later flags override them.
+common=(--task peg --env-steps "$env_steps" --log-level warn --learner.gamma 0.9 --learner.eps_demo 1.0
+        --updates-per-step 10 --eval-every 5000 "${extra[@]}")
+runs=()  # DDPGfD first, the baselines after
+for seed in $seeds; do runs+=("ddpgfd_sparse-seed$seed|--reward sparse --demos $demos --seed $seed"); done
+for seed in $seeds; do runs+=("bc-seed$seed|--algo bc --demos $demos --seed $seed"); done
+for seed in $seeds; do runs+=("ddpg_sparse-seed$seed|--reward sparse --no-demos --seed $seed"); done
+for seed in $seeds; do runs+=("ddpg_shaped-seed$seed|--reward shaped --no-demos --seed $seed"); done
 printf '%s\n' "${runs[@]}" | xargs -P "$jobs" -I{} bash -c '
   name="${1%%|*}"; args="${1#*|}"
   echo "peg-learning: $name" >&2

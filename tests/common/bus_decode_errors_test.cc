@@ -37,6 +37,7 @@ class DecodeErrorsTest : public ::testing::TestWithParam<BusCase> {};
 
 TEST_P(DecodeErrorsTest, BadPayloadsAreCountedAndGoodOnesStillArrive) {
   Bus bus(GetParam().config());
+  ASSERT_TRUE(testing::WaitUntilLive(bus));
   const ChannelSpec& spec = bus.channels().Get(kEpisodeReport.name);
   Inbox<ddpgfd_msgs::episode_report_t> inbox;
   auto subscription = bus.Subscribe(kEpisodeReport, inbox.Handler());
@@ -95,12 +96,11 @@ TEST_P(DecodeErrorsTest, OversizedMessagesAreDroppedOnBothSides) {
   BusConfig config = GetParam().config();
   config.channels.ApplyOverride("EPISODE_REPORT.max_message_bytes", ConfigValue(int64_t{200}));
   Bus bus(config);
+  ASSERT_TRUE(testing::WaitUntilLive(bus));
   Inbox<ddpgfd_msgs::episode_report_t> inbox;
   auto subscription = bus.Subscribe(kEpisodeReport, inbox.Handler());
   auto publisher = bus.MakePublisher(kEpisodeReport);
   ASSERT_TRUE(publisher.WaitForSubscribers(1, 10000));
-  // A first message proves the path is live (LCM gives no delivery feedback,
-  // and under load a datagram sent right after start-up was seen to vanish).
   ASSERT_TRUE(publisher.Publish(Report(0)).ok());
   ASSERT_EQ(inbox.WaitFor(1, 5000), 1u);
   auto big = Report(1);
@@ -123,6 +123,7 @@ TEST_P(DecodeErrorsTest, OversizedMessagesAreDroppedOnBothSides) {
 
 TEST_P(DecodeErrorsTest, ThrowingHandlerIsCountedAndDeliveryGoesOn) {
   Bus bus(GetParam().config());
+  ASSERT_TRUE(testing::WaitUntilLive(bus));
   int calls = 0;
   auto subscription = bus.Subscribe(kEpisodeReport, std::function<void(const ddpgfd_msgs::episode_report_t&)>(
                                                          [&](const ddpgfd_msgs::episode_report_t& r) {

@@ -72,12 +72,13 @@ void RoundTripAllTypes(Bus& bus, std::tuple<Ts...>* /*types*/) {
 }
 
 TEST_P(BusRoundTripTest, EveryTypeOnEveryChannel) {
-  Bus bus(GetParam().config());
+  Bus bus(GetParam().config());  // (no liveness probe: it would add to BENCH_LCM's counts)
   RoundTripAllTypes(bus, static_cast<lcmtypes::AllMessageTypes*>(nullptr));
 }
 
 TEST_P(BusRoundTripTest, LargeWeightsMessageArrivesWhole) {
   Bus bus(GetParam().config());
+  ASSERT_TRUE(testing::WaitUntilLive(bus));
   Inbox<ddpgfd_msgs::policy_weights_t> inbox;
   auto subscription = bus.Subscribe(kPolicyWeights, inbox.Handler());
   auto publisher = bus.MakePublisher(kPolicyWeights);

@@ -27,6 +27,7 @@ ddpgfd_msgs::policy_weights_t Weights(int64_t version) {
 TEST(Mirror, RepublishesDdsOnLcmAtABoundedRateAndKeepsTheNewest) {
   Bus bus{BusConfig{}};  // the table: POLICY_WEIGHTS on DDS
   Bus lcm_view(testing::AllOnLcmConfig());  // what lcm-spy sees
+  ASSERT_TRUE(testing::WaitUntilLive(lcm_view));
   Inbox<ddpgfd_msgs::policy_weights_t> on_lcm;
   auto lcm_subscription = lcm_view.Subscribe(kPolicyWeights, on_lcm.Handler());
 

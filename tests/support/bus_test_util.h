@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <functional>
@@ -7,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/bus/bus.h"
 #include "common/bus/bus_config.h"
 #include "common/time.h"
 
@@ -48,6 +50,24 @@ inline bool Eventually(const std::function<bool()>& done, int64_t timeout_ms) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return true;
+}
+
+// LCM is best-effort, and a datagram sent right after a transport starts was
+// seen to vanish under load (twice in ~100 ctest runs). Before a test counts
+// on a single message, probe until one round-trips on BENCH_LCM (the LCM
+// training URL in network mode; instant in-process).
+inline bool WaitUntilLive(bus::Bus& bus, int64_t timeout_ms = 5000) {
+  std::atomic<bool> got{false};
+  auto probe = bus.Subscribe(bus::kBenchLcm, std::function<void(const ddpgfd_msgs::bench_payload_t&)>(
+                                                 [&](const ddpgfd_msgs::bench_payload_t&) { got = true; }));
+  auto publisher = bus.MakePublisher(bus::kBenchLcm);
+  ddpgfd_msgs::bench_payload_t m{};
+  const int64_t deadline = MonotonicNs() + timeout_ms * 1'000'000;
+  while (!got && MonotonicNs() < deadline) {
+    publisher.Publish(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return got;
 }
 
 // Bus configs of the three transports, as the tests use them.
