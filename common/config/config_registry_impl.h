@@ -52,7 +52,9 @@ void ConfigRegistry::Add(const std::string& key, T* field, const std::string& he
     };
   }
   f.add_flag = [flag_value](CLI::App& app, const std::string& flag, const std::string& h) {
-    app.add_option(flag, *flag_value, h);
+    CLI::Option* option = app.add_option(flag, *flag_value, h);
+    // A flag given twice: the last one wins (scripts pass defaults, users append overrides).
+    if constexpr (!std::is_same_v<T, std::vector<std::string>>) option->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   };
   f.apply_flag = [field, flag_value] {
     if (flag_value->has_value()) *field = **flag_value;

@@ -124,6 +124,12 @@ TEST_F(ConfigTest, FlagsOverrideTheFile) {
   EXPECT_EQ(config_.channels.Get("TRANSITIONS").qos.depth, 17);
 }
 
+TEST_F(ConfigTest, AFlagGivenTwiceTakesTheLastValue) {
+  // Scripts pass their defaults and let users append overrides.
+  EXPECT_EQ(Parse({"--bus.dds_domain_id", "4", "--bus.dds_domain_id", "9"}), std::nullopt);
+  EXPECT_EQ(config_.dds_domain_id, 9);
+}
+
 TEST_F(ConfigTest, BadFlagsStopWithExitCode2) {
   EXPECT_EQ(Parse({"--bus.dds_domain_id", "many"}), 2);
   EXPECT_EQ(Parse({"--no-such-flag"}), 2);
