@@ -35,7 +35,8 @@ def main(out):
         n = len(summaries)
         result[method] = sum(s["final_eval_success"] for s in summaries) / n
         result[method + "_seeds"] = n
-        result[method + "_steps_per_success"] = sum(s["steps_per_success"] for s in summaries) / n
+        steps = [s["steps_per_success"] for s in summaries if s["final_eval_success"] > 0]
+        result[method + "_steps_per_success"] = sum(steps) / len(steps) if steps else None  # seeds that succeeded
         result[method + "_wall_s"] = sum(s["wall_s"] for s in summaries) / n
         if method == "ddpgfd_sparse":
             result["demo_mean_steps"] = summaries[0]["demo_mean_steps"]
