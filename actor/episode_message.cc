@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "actor/transition_message.h"
+
 namespace ddpgfd::actor {
 
 ddpgfd_msgs::transition_batch_t EpisodeToBatch(const Episode& episode, int n, float gamma, bool is_demo,
@@ -13,25 +15,7 @@ ddpgfd_msgs::transition_batch_t EpisodeToBatch(const Episode& episode, int n, fl
   batch.first_step = 0;
   batch.num_transitions = static_cast<int32_t>(transitions.size());
   for (size_t i = 0; i < transitions.size(); ++i) {
-    const replay::Transition& t = transitions[i];
-    ddpgfd_msgs::transition_t m{};
-    m.obs_dim = static_cast<int32_t>(t.s.size());
-    m.act_dim = static_cast<int32_t>(t.a.size());
-    m.episode_step = t.episode_step;
-    m.s = t.s;
-    m.a = t.a;
-    m.r = t.r;
-    m.shaped_r = episode.steps[i].shaped;
-    m.s_next = t.s_next;
-    m.done = t.done;
-    m.n = t.n;
-    m.n_step_return = t.n_step_return;
-    m.s_n = t.s_n;
-    m.gamma_n = t.gamma_n;
-    m.n_step_done = t.n_step_done;
-    m.is_demo = t.is_demo;
-    m.policy_version = t.policy_version;
-    batch.transitions.push_back(std::move(m));
+    batch.transitions.push_back(TransitionToMessage(transitions[i], episode.steps[i].shaped));
   }
   return batch;
 }

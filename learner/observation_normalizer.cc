@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace ddpgfd::learner {
 
@@ -33,6 +34,19 @@ ObservationNormalizer ObservationNormalizer::Identity(int dim) {
   ObservationNormalizer n;
   n.mean_.assign(static_cast<size_t>(dim), 0.0f);
   n.inv_std_.assign(static_cast<size_t>(dim), 1.0f);
+  return n;
+}
+
+ObservationNormalizer ObservationNormalizer::FromMeanInvStd(std::vector<float> mean, std::vector<float> inv_std) {
+  if (mean.size() != inv_std.size()) throw std::invalid_argument("normalizer: mean and scale differ in size");
+  for (size_t i = 0; i < mean.size(); ++i) {
+    if (!std::isfinite(mean[i]) || !std::isfinite(inv_std[i]) || !(inv_std[i] > 0.0f)) {
+      throw std::invalid_argument("normalizer: dimension " + std::to_string(i) + " is not finite with a positive scale");
+    }
+  }
+  ObservationNormalizer n;
+  n.mean_ = std::move(mean);
+  n.inv_std_ = std::move(inv_std);
   return n;
 }
 

@@ -22,6 +22,9 @@ class ObservationNormalizer {
   ObservationNormalizer() = default;
   static ObservationNormalizer FromSamples(const std::vector<std::vector<float>>& observations);
   static ObservationNormalizer Identity(int dim);
+  // From the two vectors (a policy_weights_t carries them); throws
+  // std::invalid_argument when they differ in size or a scale is not finite and > 0.
+  static ObservationNormalizer FromMeanInvStd(std::vector<float> mean, std::vector<float> inv_std);
 
   void Apply(std::vector<float>& obs) const;
   std::vector<float> Applied(std::vector<float> obs) const {

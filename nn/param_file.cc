@@ -6,6 +6,8 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "common/checksum.h"
+
 namespace ddpgfd::nn {
 
 namespace {
@@ -13,11 +15,7 @@ namespace {
 constexpr char kMagic[8] = {'D', 'D', 'P', 'G', 'F', 'D', 'N', 'N'};
 constexpr uint32_t kVersion = 1;
 
-uint64_t Fnv1a(const std::vector<char>& bytes, size_t n) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<uint8_t>(bytes[i])) * 1099511628211ull;
-  return h;
-}
+uint64_t Fnv1a(const std::vector<char>& bytes, size_t n) { return Fnv1a64(bytes.data(), n); }
 
 class Writer {
  public:

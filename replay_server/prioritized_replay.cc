@@ -189,6 +189,18 @@ ReplayCounters PrioritizedReplay::counters() const {
   return counters_;
 }
 
+std::vector<PrioritizedReplay::SlotPriority> PrioritizedReplay::PrioritySnapshot() const {
+  std::lock_guard lock(mutex_);
+  std::vector<SlotPriority> out;
+  out.reserve(static_cast<size_t>(num_demos_ + num_agent_));
+  auto add = [&](int64_t slot) {
+    out.push_back({{slot, generation_[static_cast<size_t>(slot)]}, std::pow(tree_.Get(slot), 1.0 / config_.alpha)});
+  };
+  for (int64_t slot = 0; slot < num_demos_; ++slot) add(slot);
+  for (int64_t i = 0; i < num_agent_; ++i) add(config_.demo_capacity + i);
+  return out;
+}
+
 double PrioritizedReplay::Probability(int64_t slot) const {
   std::lock_guard lock(mutex_);
   return tree_.Total() > 0.0 ? tree_.Get(slot) / tree_.Total() : 0.0;

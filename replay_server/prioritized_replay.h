@@ -71,6 +71,13 @@ class PrioritizedReplay {
   int64_t num_demos() const;
   double max_priority() const;
   ReplayCounters counters() const;
+  // The priority p_i of every item held, with its key (persistence: a
+  // snapshot is applied back through UpdatePriority after a restart).
+  struct SlotPriority {
+    ReplayKey key;
+    double priority = 0;
+  };
+  std::vector<SlotPriority> PrioritySnapshot() const;
   // P(i) of the item in `slot` right now (tests and diagnostics).
   double Probability(int64_t slot) const;
   const ReplayConfig& config() const { return config_; }

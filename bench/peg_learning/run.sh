@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
 # bench/run peg-learning [--env-steps K] [--seeds "1 2 3"] [--out DIR] [--jobs J]
+#                         [--methods "ddpgfd_sparse bc ddpg_sparse ddpg_shaped"]
 # DDPGfD sparse with 100 demonstrations vs DDPG sparse without vs DDPG shaped
 # vs BC on the same demonstrations, each seed a separate `ddpgfd train` run;
 # then bench/peg_learning/aggregate.py: curves.csv, summary.csv, curves.png,
 # and the JSON line. Long: started by hand, documented in docs/RESULTS.md.
+# --methods runs a subset; runs already in DIR are kept and aggregated too, so
+# the methods can be run one after another into the same --out DIR.
 set -euo pipefail
 build="$1"; shift
 env_steps=100000
 seeds="1 2 3"
 out="bench/results/peg-learning-$(date -u +%Y%m%dT%H%M%SZ)"
 jobs=$(nproc)
+methods="ddpgfd_sparse bc ddpg_sparse ddpg_shaped"
 extra=()
 while (($#)); do
   case "$1" in
@@ -17,23 +21,29 @@ while (($#)); do
     --seeds) seeds="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
+    --methods) methods="$2"; shift 2 ;;
     *) extra+=("$1"); shift ;;
   esac
 done
 mkdir -p "$out"
 ddpgfd="$build/tools/ddpgfd"
 demos="$out/peg-demos-100.lcmlog"
-"$ddpgfd" demos --task peg --count 100 --seed 7 --out "$demos" >&2
+[[ -f "$demos" ]] || "$ddpgfd" demos --task peg --count 100 --seed 7 --out "$demos" >&2
 # The peg settings measured to learn (docs/RESULTS.md): gamma 0.9 (0.97
 # over-estimates and diverges at this replay ratio), eps_D 1.0, 10 updates per
 # env step; later flags override them.
 common=(--task peg --env-steps "$env_steps" --log-level warn --learner.gamma 0.9 --learner.eps_demo 1.0
         --updates-per-step 10 --eval-every 5000 "${extra[@]}")
-runs=()  # DDPGfD first, the baselines after
-for seed in $seeds; do runs+=("ddpgfd_sparse-seed$seed|--reward sparse --demos $demos --seed $seed"); done
-for seed in $seeds; do runs+=("bc-seed$seed|--algo bc --demos $demos --seed $seed"); done
-for seed in $seeds; do runs+=("ddpg_sparse-seed$seed|--reward sparse --no-demos --seed $seed"); done
-for seed in $seeds; do runs+=("ddpg_shaped-seed$seed|--reward shaped --no-demos --seed $seed"); done
+declare -A method_args=(
+  [ddpgfd_sparse]="--reward sparse --demos $demos"
+  [bc]="--algo bc --demos $demos"
+  [ddpg_sparse]="--reward sparse --no-demos"
+  [ddpg_shaped]="--reward shaped --no-demos")
+runs=()  # in the order given: by default DDPGfD first, the baselines after
+for method in $methods; do
+  [[ -n "${method_args[$method]:-}" ]] || { echo "peg-learning: unknown method '$method'" >&2; exit 2; }
+  for seed in $seeds; do runs+=("$method-seed$seed|${method_args[$method]} --seed $seed"); done
+done
 printf '%s\n' "${runs[@]}" | xargs -P "$jobs" -I{} bash -c '
   name="${1%%|*}"; args="${1#*|}"
   echo "peg-learning: $name" >&2

@@ -26,6 +26,7 @@ ChannelTable ChannelTable::Default() {
   ChannelTable t;
   // Lost data if lost: reliable, keep-all; a full reader blocks writers.
   t.specs_.push_back(Spec(kTransitions, BusKind::kDds, Qos::ReliableKeepAll(256)));
+  t.specs_.push_back(Spec(kTransitionAck, BusKind::kDds, Qos::ReliableKeepAll(256)));
   t.specs_.push_back(Spec(kSampleRequest, BusKind::kDds, Qos::ReliableKeepAll(64)));
   t.specs_.push_back(Spec(kSampleResponse, BusKind::kDds, Qos::ReliableKeepAll(64)));
   t.specs_.push_back(Spec(kPriorityUpdate, BusKind::kDds, Qos::ReliableKeepAll(64)));

@@ -23,6 +23,7 @@
 #include "lcmtypes/ddpgfd_msgs/safety_status_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/sample_request_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/sample_response_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/transition_ack_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/transition_batch_t.hpp"
 
 namespace ddpgfd::bus {
@@ -31,6 +32,7 @@ namespace msgs = ::ddpgfd_msgs;
 
 // Training data (DDS).
 inline constexpr Channel<msgs::transition_batch_t> kTransitions{"TRANSITIONS"};
+inline constexpr Channel<msgs::transition_ack_t> kTransitionAck{"TRANSITION_ACK"};
 inline constexpr Channel<msgs::sample_request_t> kSampleRequest{"SAMPLE_REQUEST"};
 inline constexpr Channel<msgs::sample_response_t> kSampleResponse{"SAMPLE_RESPONSE"};
 inline constexpr Channel<msgs::priority_update_t> kPriorityUpdate{"PRIORITY_UPDATE"};

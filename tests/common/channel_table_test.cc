@@ -15,7 +15,7 @@ TEST(ChannelTable, DefaultsFollowTheDesign) {
   std::set<std::string> names;
   for (const auto& spec : table.specs()) EXPECT_TRUE(names.insert(spec.name).second) << "duplicate " << spec.name;
 
-  for (const char* name : {"TRANSITIONS", "SAMPLE_REQUEST", "SAMPLE_RESPONSE", "PRIORITY_UPDATE"}) {
+  for (const char* name : {"TRANSITIONS", "TRANSITION_ACK", "SAMPLE_REQUEST", "SAMPLE_RESPONSE", "PRIORITY_UPDATE"}) {
     const ChannelSpec& s = table.Get(name);
     EXPECT_EQ(s.bus, BusKind::kDds) << name;
     EXPECT_EQ(s.qos.reliability, Reliability::kReliable) << name;

@@ -1,3 +1,4 @@
-# Demonstrations: recording them with the scripted demonstrators and reading
-# and writing demonstration logs (LCM event logs).
-ddpgfd_add_library(demos SOURCES demo_recorder.cc demo_log.cc DEPS ddpgfd::sim ddpgfd::actor ddpgfd::common ddpgfd::lcmtypes)
+# Demonstration logs (no simulator: the replay server reads them too) and the
+# scripted demonstrator's recorder.
+ddpgfd_add_library(demo_log SOURCES demo_log.cc DEPS ddpgfd::actor ddpgfd::common ddpgfd::lcmtypes)
+ddpgfd_add_library(demos SOURCES demo_recorder.cc DEPS ddpgfd::demo_log ddpgfd::sim ddpgfd::actor ddpgfd::common)

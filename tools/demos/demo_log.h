@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "tools/demos/demo_recorder.h"
+#include "tools/demos/demo_set.h"
 
 namespace ddpgfd::demos {
 

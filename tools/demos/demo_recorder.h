@@ -4,15 +4,10 @@
 #include <string>
 #include <vector>
 
-#include "actor/nstep.h"
+#include "tools/demos/demo_set.h"
 
 namespace ddpgfd::demos {
 
-struct DemoSet {
-  std::string task;
-  std::vector<actor::Episode> episodes;  // r = the sparse reward, shaped alongside
-  int attempts = 0;                      // episodes the demonstrator ran (failures are discarded)
-};
 
 // Runs the task's scripted demonstrator until `count` episodes succeeded (as a
 // person discards a failed demonstration), from seeds derived from `seed`;

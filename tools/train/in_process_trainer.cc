@@ -16,6 +16,7 @@
 #include "learner/observation_normalizer.h"
 #include "nn/param_file.h"
 #include "sim/environment.h"
+#include "sim/observation_samples.h"
 #include "tools/demos/demo_log.h"
 
 namespace ddpgfd::train {
@@ -60,23 +61,8 @@ CurvePoint Evaluate(const TrainConfig& c, learner::DdpgfdLearner& learner, const
   return p;
 }
 
-// Observations of episodes with uniform random actions, from fixed seeds: the
-// same normalizer for every method and run seed of a task.
 learner::ObservationNormalizer MakeNormalizer(sim::Environment& env) {
-  std::mt19937_64 rng(99);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::vector<std::vector<float>> samples;
-  std::vector<float> action(static_cast<size_t>(env.act_dim()));
-  for (uint64_t e = 0; e < 20; ++e) {
-    samples.push_back(env.Reset(2'000'000'000ull + e));
-    for (int t = 0; t < env.max_steps(); ++t) {
-      for (auto& a : action) a = u(rng);
-      const auto r = env.Step(action);
-      samples.push_back(r.obs);
-      if (r.terminated || r.truncated) break;
-    }
-  }
-  return learner::ObservationNormalizer::FromSamples(samples);
+  return learner::ObservationNormalizer::FromSamples(sim::RandomActionObservations(env));
 }
 
 void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner::DdpgfdLearner& learner,

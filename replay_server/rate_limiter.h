@@ -1,0 +1,47 @@
+#pragma once
+
+#include <cstdint>
+
+namespace ddpgfd::replay {
+
+struct RateLimiterConfig {
+  double replay_ratio = 40.0;  // learner updates (sampled batches) per agent transition; 0: no limit
+  int64_t min_size = 1000;     // agent transitions before the first training sample
+  double tolerance = 0.1;      // the measured ratio stays within replay_ratio * (1 +- tolerance)
+
+  void Validate() const;  // throws StartupError naming the field
+};
+
+// Holds the replay ratio U / (I - min_size) (U training samples served, I
+// agent transitions inserted) inside replay_ratio * [1 - tolerance, 1 + tolerance]:
+// inserts wait while the learner is behind, samples wait while the actors are.
+// A slack of replay_ratio times the largest insert seen keeps the two from ever
+// blocking each other when the band is narrower than one insert. Pure logic;
+// the caller does the waiting. Not thread-safe.
+class RateLimiter {
+ public:
+  explicit RateLimiter(RateLimiterConfig config) : config_(config) {}
+
+  bool CanInsert(int64_t n) const;
+  bool CanSample() const;
+  void Inserted(int64_t n);
+  void Sampled() { ++samples_; }
+  // After a restart: `inserted` transitions are back from the log; the learner
+  // is taken to be on the ratio (its own count died with the old process).
+  void Restore(int64_t inserted);
+
+  double ratio() const;  // measured U / (I - min_size); 0 before min_size
+  int64_t inserted() const { return inserted_; }
+  int64_t samples() const { return samples_; }
+  const RateLimiterConfig& config() const { return config_; }
+
+ private:
+  double Slack() const { return config_.replay_ratio * static_cast<double>(largest_insert_); }
+
+  RateLimiterConfig config_;
+  int64_t inserted_ = 0;
+  int64_t samples_ = 0;
+  int64_t largest_insert_ = 1;
+};
+
+}  // namespace ddpgfd::replay

@@ -1,0 +1,115 @@
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/bus/bus.h"
+#include "common/config/config_registry.h"
+#include "replay_server/prioritized_replay.h"
+#include "replay_server/rate_limiter.h"
+#include "replay_server/replay_log.h"
+
+namespace ddpgfd::replay {
+
+struct ReplayServiceConfig {
+  std::vector<std::string> demos;  // demonstration logs (ddpgfd demos), loaded at start, kept forever
+  std::string task;                // the demonstrations must be of this task ("" any)
+  int32_t obs_dim = 0;             // 0: from the demonstrations
+  int32_t act_dim = 0;
+  // The demonstrations' n-step fields are rebuilt with these (the actors' n and
+  // gamma) and their reward is the one this run trains on.
+  int32_t n_step = 10;
+  double gamma = 0.97;
+  std::string reward = "sparse";
+  int64_t capacity = 1'000'000;  // agent transitions kept (FIFO)
+  double alpha = 0.3;
+  RateLimiterConfig rate_limiter;
+  // Persistence: DIR/transitions.lcmlog (every ingested batch) and
+  // DIR/priorities.snapshot (every snapshot_every_s). "" keeps nothing.
+  std::string data_dir;
+  double snapshot_every_s = 10.0;
+  double stats_every_s = 1.0;
+
+  void Validate() const;  // throws StartupError naming the field
+};
+
+void RegisterReplayServiceConfig(ConfigRegistry& registry, ReplayServiceConfig& config);
+
+struct ReplayServiceCounters {
+  int64_t batches_stored = 0;
+  int64_t transitions_stored = 0;
+  int64_t duplicate_batches = 0;   // (actor, seq) already held: acknowledged again, not stored
+  int64_t out_of_order_batches = 0;  // a gap before them: the actor resends in order
+  int64_t rejected_batches = 0;    // failed validation (sizes, non-finite values)
+  int64_t bad_requests = 0;
+  int64_t responses = 0;
+  int64_t priority_updates = 0;
+};
+
+// The standalone prioritized replay (DESIGN.md): demonstrations loaded at
+// start; agent transitions ingested from any number of actors over DDS, each
+// batch stored exactly once per (actor_id, seq), logged and then acknowledged;
+// pipelined sample requests answered in order with their request id; priority
+// updates applied; a rate limiter holding the replay ratio; stats on LCM.
+// After kill -9, a new service on the same data_dir holds every batch it had
+// acknowledged (with the snapshot's priorities) and the actors resend the rest.
+class ReplayService {
+ public:
+  ReplayService(bus::Bus& bus, ReplayServiceConfig config);  // throws StartupError
+  ~ReplayService();  // stops the threads, writes a last snapshot
+  ReplayService(const ReplayService&) = delete;
+  ReplayService& operator=(const ReplayService&) = delete;
+
+  ReplayServiceCounters counters() const;
+  int64_t size() const { return replay_->size(); }
+  int64_t num_demos() const { return replay_->num_demos(); }
+  int64_t restored_batches() const { return restored_batches_; }
+  // Next expected seq per actor (what it has acknowledged + 1).
+  std::map<int32_t, int64_t> next_seqs() const;
+
+ private:
+  void LoadDemos();
+  void Restore(const ddpgfd_msgs::transition_batch_t& batch);
+  void OnBatch(const ddpgfd_msgs::transition_batch_t& batch);
+  void OnRequest(const ddpgfd_msgs::sample_request_t& request);
+  void OnPriorities(const ddpgfd_msgs::priority_update_t& update);
+  void IngestLoop();
+  void SampleLoop();
+  void StatsLoop();
+  // Validates and converts; "" or the reason it is refused.
+  std::string Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const;
+  void Ack(int32_t actor_id);
+
+  bus::Bus& bus_;
+  ReplayServiceConfig config_;
+  int64_t server_id_;
+  std::unique_ptr<PrioritizedReplay> replay_;
+  std::unique_ptr<ReplayLog> log_;
+  int64_t restored_batches_ = 0;
+
+  mutable std::mutex mutex_;           // everything below
+  std::condition_variable wake_;       // ingest, sample and stats loops
+  bool stop_ = false;
+  RateLimiter limiter_;
+  std::deque<ddpgfd_msgs::transition_batch_t> pending_batches_;
+  std::deque<ddpgfd_msgs::sample_request_t> pending_requests_;
+  std::map<int32_t, int64_t> next_seq_;  // per actor
+  ReplayServiceCounters counters_;
+  bool inserts_blocked_ = false, samples_blocked_ = false;
+
+  std::unique_ptr<bus::Publisher<ddpgfd_msgs::transition_ack_t>> ack_pub_;       // ingest thread
+  std::unique_ptr<bus::Publisher<ddpgfd_msgs::sample_response_t>> response_pub_; // sample thread
+  std::unique_ptr<bus::Publisher<ddpgfd_msgs::replay_stats_t>> stats_pub_;       // stats thread
+  int64_t ack_seq_ = 0, response_seq_ = 0, stats_seq_ = 0;
+  std::thread ingest_thread_, sample_thread_, stats_thread_;
+  std::vector<bus::Subscription> subscriptions_;  // last: they go first
+};
+
+}  // namespace ddpgfd::replay
