@@ -48,6 +48,19 @@ nn::MlpSpec DdpgfdLearner::CriticSpec(const DdpgfdConfig& c) {
   return spec;
 }
 
+void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
+  r.Add("learner.actor_lr", &c.actor_lr, "actor learning rate");
+  r.Add("learner.critic_lr", &c.critic_lr, "critic learning rate");
+  r.Add("learner.gamma", &c.gamma, "discount");
+  r.Add("learner.lambda1", &c.lambda1, "weight of the n-step loss");
+  r.Add("learner.lambda2", &c.lambda2, "L2 regularisation");
+  r.Add("learner.lambda3", &c.lambda3, "weight of |grad_a Q|^2 in the priority");
+  r.Add("learner.eps", &c.eps, "priority epsilon");
+  r.Add("learner.eps_demo", &c.eps_demo, "extra priority of demonstrations");
+  r.Add("learner.target_period", &c.target_period, "N': updates between target replacements");
+  r.Add("learner.tau", &c.tau, "soft target update rate (0: hard every N')");
+}
+
 DdpgfdLearner::DdpgfdLearner(DdpgfdConfig config)
     : config_((config.Validate(), config)),
       actor_(ActorSpec(config_), config_.seed * 2 + 1),

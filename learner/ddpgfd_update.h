@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config/config_registry.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
 #include "replay_server/transition.h"
@@ -33,6 +34,9 @@ struct DdpgfdConfig {
 
   void Validate() const;  // throws StartupError naming the field
 };
+
+// Declares the settings the paper leaves open as learner.* keys (flags and TOML).
+void RegisterDdpgfdConfig(ConfigRegistry& registry, DdpgfdConfig& config);
 
 // Named metrics of one update.
 struct UpdateMetrics {
@@ -76,6 +80,12 @@ class DdpgfdLearner {
   const nn::Adam& actor_optimizer() const { return actor_adam_; }
   const nn::Adam& critic_optimizer() const { return critic_adam_; }
   int64_t updates() const { return updates_; }
+  // Restoring a checkpoint.
+  nn::Mlp& mutable_target_actor() { return target_actor_; }
+  nn::Mlp& mutable_target_critic() { return target_critic_; }
+  nn::Adam& mutable_actor_optimizer() { return actor_adam_; }
+  nn::Adam& mutable_critic_optimizer() { return critic_adam_; }
+  void set_updates(int64_t updates) { updates_ = updates; }
   const DdpgfdConfig& config() const { return config_; }
 
   // Network specs this config builds.

@@ -9,6 +9,7 @@
 
 int main(int argc, char** argv) {
   using namespace ddpgfd;
+  BlockTerminationSignals();
   bus::BusConfig bus_config;
   replay::ReplayServiceConfig config;
   std::string log_level = "info";

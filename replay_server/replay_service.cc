@@ -80,6 +80,7 @@ ReplayService::ReplayService(bus::Bus& bus, ReplayServiceConfig config)
   ack_pub_ = std::make_unique<bus::Publisher<msgs::transition_ack_t>>(bus_.MakePublisher(bus::kTransitionAck));
   response_pub_ = std::make_unique<bus::Publisher<msgs::sample_response_t>>(bus_.MakePublisher(bus::kSampleResponse));
   stats_pub_ = std::make_unique<bus::Publisher<msgs::replay_stats_t>>(bus_.MakePublisher(bus::kReplayStats));
+  reack_pub_ = std::make_unique<bus::Publisher<msgs::transition_ack_t>>(bus_.MakePublisher(bus::kTransitionAck));
   ingest_thread_ = std::thread([this] { IngestLoop(); });
   sample_thread_ = std::thread([this] { SampleLoop(); });
   stats_thread_ = std::thread([this] { StatsLoop(); });
@@ -213,6 +214,23 @@ void ReplayService::Ack(int32_t actor_id) {
   if (Status s = ack_pub_->Publish(ack); !s.ok()) spdlog::warn("ack to actor {}: {}", actor_id, s.message());
 }
 
+void ReplayService::ReAckAll() {
+  std::vector<msgs::transition_ack_t> acks;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [actor_id, next] : next_seq_) {
+      msgs::transition_ack_t ack{};
+      ack.utime = NowUtime();
+      ack.seq = ack_seq_++;
+      ack.actor_id = actor_id;
+      ack.acked_seq = next - 1;
+      ack.server_id = server_id_;
+      acks.push_back(ack);
+    }
+  }
+  for (const auto& ack : acks) reack_pub_->Publish(ack);
+}
+
 void ReplayService::IngestLoop() {
   std::unique_lock lock(mutex_);
   std::vector<Transition> transitions;
@@ -221,7 +239,9 @@ void ReplayService::IngestLoop() {
     if (stop_) return;
     msgs::transition_batch_t batch = std::move(pending_batches_.front());
     pending_batches_.pop_front();
-    if (next_seq_.find(batch.actor_id) == next_seq_.end()) next_seq_[batch.actor_id] = 0;
+    // An actor this server has never stored anything from starts its stream
+    // here (without persistence a restarted server knows no one).
+    if (next_seq_.find(batch.actor_id) == next_seq_.end()) next_seq_[batch.actor_id] = batch.seq;
     const int64_t expected = next_seq_[batch.actor_id];
     if (batch.seq < expected) {
       counters_.duplicate_batches++;
@@ -364,6 +384,7 @@ void ReplayService::StatsLoop() {
       s.max_priority = static_cast<float>(replay_->max_priority());
       lock.unlock();
       stats_pub_->Publish(s);
+      ReAckAll();
       lock.lock();
     }
     if (now >= next_snapshot && !config_.data_dir.empty()) {

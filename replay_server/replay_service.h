@@ -86,6 +86,9 @@ class ReplayService {
   // Validates and converts; "" or the reason it is refused.
   std::string Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const;
   void Ack(int32_t actor_id);
+  // Every known actor's acknowledgement again (stats thread), so actors learn
+  // of a restarted server (a new server_id) and resend what it lacks.
+  void ReAckAll();
 
   bus::Bus& bus_;
   ReplayServiceConfig config_;
@@ -107,6 +110,7 @@ class ReplayService {
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::transition_ack_t>> ack_pub_;       // ingest thread
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::sample_response_t>> response_pub_; // sample thread
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::replay_stats_t>> stats_pub_;       // stats thread
+  std::unique_ptr<bus::Publisher<ddpgfd_msgs::transition_ack_t>> reack_pub_;     // stats thread
   int64_t ack_seq_ = 0, response_seq_ = 0, stats_seq_ = 0;
   std::thread ingest_thread_, sample_thread_, stats_thread_;
   std::vector<bus::Subscription> subscriptions_;  // last: they go first

@@ -7,6 +7,7 @@
 #include "common/error.h"
 #include "common/logging.h"
 #include "tools/demos/demo_log.h"
+#include "tools/demos/demo_recorder.h"
 #include "tools/train/in_process_trainer.h"
 
 using namespace ddpgfd;

@@ -12,6 +12,7 @@
 
 int main(int argc, char** argv) {
   using namespace ddpgfd;
+  BlockTerminationSignals();
   bus::BusConfig bus_config;
   bus::MirrorConfig mirror_config;
   std::string log_level = "info";

@@ -3,17 +3,39 @@
 #include <pthread.h>
 
 #include <csignal>
+#include <ctime>
 
 namespace ddpgfd {
 
-void WaitForTerminationSignal() {
+namespace {
+
+sigset_t TerminationSet() {
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
+  return set;
+}
+
+}  // namespace
+
+void BlockTerminationSignals() {
+  const sigset_t set = TerminationSet();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+void WaitForTerminationSignal() {
+  const sigset_t set = TerminationSet();
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   int signal_number = 0;
   sigwait(&set, &signal_number);
+}
+
+bool TerminationSignalWithin(int64_t timeout_ms) {
+  const sigset_t set = TerminationSet();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  timespec timeout{static_cast<time_t>(timeout_ms / 1000), static_cast<long>((timeout_ms % 1000) * 1'000'000)};
+  return sigtimedwait(&set, nullptr, &timeout) > 0;
 }
 
 }  // namespace ddpgfd

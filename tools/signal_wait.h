@@ -1,9 +1,19 @@
 #pragma once
 
+#include <cstdint>
+
 namespace ddpgfd {
 
-// Blocks until SIGINT or SIGTERM arrives (both blocked in every thread created
-// after the call, and consumed here), so a main can shut down cleanly.
+// Blocks SIGINT and SIGTERM in the calling thread and every thread it starts
+// afterwards. Call it first in main, before the bus starts its threads: then
+// the signals wait for the calls below instead of killing the process at once.
+void BlockTerminationSignals();
+
+// Blocks until SIGINT or SIGTERM arrives (consumed here), so a main can shut
+// down cleanly. Blocks the signals itself if BlockTerminationSignals was not called.
 void WaitForTerminationSignal();
+
+// Like WaitForTerminationSignal, for at most timeout_ms: true when one came.
+bool TerminationSignalWithin(int64_t timeout_ms);
 
 }  // namespace ddpgfd

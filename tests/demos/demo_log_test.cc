@@ -3,6 +3,7 @@
 // message that says what is wrong; a recorded joint trajectory goes through
 // the same P-controller as the scripted demonstrator's.
 #include "tools/demos/demo_log.h"
+#include "tools/demos/demo_recorder.h"
 
 #include <gtest/gtest.h>
 #include <lcm/eventlog.h>

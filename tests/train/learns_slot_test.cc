@@ -8,6 +8,7 @@
 
 #include "nn/param_file.h"
 #include "tools/demos/demo_log.h"
+#include "tools/demos/demo_recorder.h"
 #include "tools/train/in_process_trainer.h"
 
 namespace ddpgfd::train {

@@ -18,6 +18,7 @@
 #include "sim/environment.h"
 #include "sim/observation_samples.h"
 #include "tools/demos/demo_log.h"
+#include "tools/demos/demo_recorder.h"
 
 namespace ddpgfd::train {
 

@@ -62,16 +62,7 @@ void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
   r.Add("eval-every", &c.eval_every, "env steps between evaluations (curve points)");
   r.Add("eval-episodes", &c.eval_episodes, "episodes per curve point");
   r.Add("final-eval-episodes", &c.final_eval_episodes, "episodes of the final evaluation");
-  r.Add("learner.actor_lr", &c.learner.actor_lr, "actor learning rate");
-  r.Add("learner.critic_lr", &c.learner.critic_lr, "critic learning rate");
-  r.Add("learner.gamma", &c.learner.gamma, "discount");
-  r.Add("learner.lambda1", &c.learner.lambda1, "weight of the n-step loss");
-  r.Add("learner.lambda2", &c.learner.lambda2, "L2 regularisation");
-  r.Add("learner.lambda3", &c.learner.lambda3, "weight of |grad_a Q|^2 in the priority");
-  r.Add("learner.eps", &c.learner.eps, "priority epsilon");
-  r.Add("learner.eps_demo", &c.learner.eps_demo, "extra priority of demonstrations");
-  r.Add("learner.target_period", &c.learner.target_period, "N': updates between target replacements");
-  r.Add("learner.tau", &c.learner.tau, "soft target update rate (0: hard every N')");
+  learner::RegisterDdpgfdConfig(r, c.learner);
   r.Add("replay.capacity", &c.replay.capacity, "agent transitions kept (FIFO)");
   r.Add("replay.alpha", &c.replay.alpha, "priority exponent");
 }

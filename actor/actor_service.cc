@@ -1,0 +1,270 @@
+#include "actor/actor_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+
+#include "actor/episode_message.h"
+#include "common/error.h"
+#include "common/time.h"
+
+namespace ddpgfd::actor {
+
+namespace msgs = ::ddpgfd_msgs;
+
+void ActorServiceConfig::Validate() const {
+  if (actor_id < 0) throw StartupError("actor_id: must be >= 0");
+  if (reward != "sparse" && reward != "shaped") throw StartupError("reward: '" + reward + "' is not sparse or shaped");
+  if (seed < 0) throw StartupError("seed: must be >= 0");
+  if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("noise: must be in [0, 10]");
+  if (n_step < 1 || n_step > 1000) throw StartupError("n_step: must be in [1, 1000]");
+  if (!(gamma >= 0.0 && gamma <= 1.0)) throw StartupError("gamma: must be in [0, 1]");
+  if (hidden.empty()) throw StartupError("hidden: at least one hidden layer");
+  if (max_unacked < 1) throw StartupError("max_unacked: must be >= 1");
+  if (!(resend_after_s > 0.0)) throw StartupError("resend_after_s: must be > 0");
+  if (max_env_steps < 0) throw StartupError("max_env_steps: must be >= 0");
+  if (!(stats_every_s > 0.0)) throw StartupError("stats_every_s: must be > 0");
+}
+
+void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
+  r.Add("actor_id", &c.actor_id, "this actor's id: (actor_id, seq) names each batch");
+  r.Add("task", &c.task, "task: slot, peg, drive, clip, cable");
+  r.Add("reward", &c.reward, "reward that trains: sparse | shaped");
+  r.Add("seed", &c.seed, "seed of the episodes and the noise");
+  r.Add("noise", &c.noise, "std of the Gaussian action noise");
+  r.Add("eval", &c.eval, "evaluator: no noise, inserts nothing, reports episodes");
+  r.Add("n_step", &c.n_step, "n of the n-step return");
+  r.Add("gamma", &c.gamma, "discount of the n-step return");
+  r.Add("initial_weights", &c.initial_weights, "act with untrained weights until the learner's arrive");
+  r.Add("hidden", &c.hidden, "hidden layer widths of the initial weights");
+  r.Add("max_unacked", &c.max_unacked, "unacknowledged batches before a sim actor waits");
+  r.Add("never_wait", &c.never_wait, "robot actor: never wait for the replay server or its rate limiter");
+  r.Add("resend_after_s", &c.resend_after_s, "resend unacknowledged batches after this long without an ack");
+  r.Add("max_env_steps", &c.max_env_steps, "stop after this many environment steps (0: until stopped)");
+  r.Add("stats_every_s", &c.stats_every_s, "seconds between ACTOR_STATS messages");
+}
+
+ActorService::ActorService(bus::Bus& bus, ActorServiceConfig config)
+    : bus_(bus),
+      config_((config.Validate(), std::move(config))),
+      env_(sim::MakeEnvironment(config_.task)),
+      batch_pub_(bus.MakePublisher(bus::kTransitions)),
+      report_pub_(bus.MakePublisher(bus::kEpisodeReport)),
+      stats_pub_(bus.MakePublisher(bus::kActorStats)) {
+  if (config_.initial_weights) {
+    nn::MlpSpec spec;
+    spec.sizes.push_back(env_->obs_dim());
+    for (const auto& h : config_.hidden) spec.sizes.push_back(std::stoi(h));
+    spec.sizes.push_back(env_->act_dim());
+    spec.output = nn::Activation::kTanh;
+    auto p = std::make_shared<Policy>();
+    p->normalizer = learner::ObservationNormalizer::Identity(env_->obs_dim());
+    p->actor = nn::Mlp(spec, static_cast<uint64_t>(config_.seed) * 2 + 1);
+    policy_ = std::move(p);
+  }
+  last_ack_progress_ns_ = MonotonicNs();
+  subscriptions_.push_back(bus_.Subscribe<msgs::policy_weights_t>(bus::kPolicyWeights, [this](const auto& m) { OnWeights(m); }));
+  if (!config_.eval) {
+    subscriptions_.push_back(bus_.Subscribe<msgs::transition_ack_t>(bus::kTransitionAck, [this](const auto& a) { OnAck(a); }));
+  }
+}
+
+ActorService::~ActorService() { subscriptions_.clear(); }
+
+void ActorService::Stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+}
+
+int64_t ActorService::policy_version() const {
+  std::lock_guard lock(mutex_);
+  return policy_ ? policy_->version : -2;
+}
+
+void ActorService::OnWeights(const msgs::policy_weights_t& m) {
+  auto p = std::make_shared<Policy>();
+  const std::string why = FromWeightsMessage(m, env_->obs_dim(), env_->act_dim(), p.get());
+  std::lock_guard lock(mutex_);
+  if (!why.empty()) {
+    if (++weights_rejected_ == 1) spdlog::warn("weights version {} refused: {}", m.version, why);
+    return;
+  }
+  if (policy_ && policy_->version >= p->version) return;  // versions only go forward
+  const bool first = !policy_ || policy_->version < 0;
+  policy_ = std::move(p);
+  if (first) spdlog::info("acting with weights version {}", policy_->version);
+  wake_.notify_all();
+}
+
+void ActorService::OnAck(const msgs::transition_ack_t& ack) {
+  if (ack.actor_id != config_.actor_id) return;
+  std::lock_guard lock(mutex_);
+  if (ack.server_id != server_id_) {
+    if (server_id_ != 0 && !unacked_.empty()) last_ack_progress_ns_ = 0;  // a new server: resend now
+    server_id_ = ack.server_id;
+  }
+  if (ack.acked_seq > acked_through_) {
+    acked_through_ = ack.acked_seq;
+    unacked_.erase(unacked_.begin(), unacked_.upper_bound(ack.acked_seq));
+    last_ack_progress_ns_ = MonotonicNs();
+    wake_.notify_all();
+  }
+}
+
+void ActorService::SendBatch(msgs::transition_batch_t batch) {
+  batch.seq = next_seq_++;
+  batch.utime = NowUtime();
+  batch.never_wait = config_.never_wait;
+  transitions_sent_ += batch.num_transitions;
+  {
+    std::lock_guard lock(mutex_);
+    if (unacked_.empty()) last_ack_progress_ns_ = MonotonicNs();
+    unacked_.emplace(batch.seq, batch);
+  }
+  if (Status s = batch_pub_.Publish(batch); !s.ok()) spdlog::warn("batch {}: {} (resent later)", batch.seq, s.message());
+}
+
+void ActorService::ServiceWindow(bool wait) {
+  const auto resend_ns = static_cast<int64_t>(config_.resend_after_s * 1e9);
+  std::unique_lock lock(mutex_);
+  while (true) {
+    if (!unacked_.empty() && MonotonicNs() - last_ack_progress_ns_ > resend_ns) {
+      // No acknowledgement for a while: the replay server may be new. It
+      // drops what it already holds, so resending is safe.
+      std::vector<msgs::transition_batch_t> copy;
+      for (const auto& [seq, b] : unacked_) copy.push_back(b);
+      last_ack_progress_ns_ = MonotonicNs();
+      lock.unlock();
+      spdlog::info("resending {} unacknowledged batch(es) from seq {}", copy.size(), copy.front().seq);
+      for (const auto& b : copy) batch_pub_.Publish(b);
+      lock.lock();
+    }
+    if (!wait || stop_ || unacked_.size() < static_cast<size_t>(config_.max_unacked)) return;
+    wake_.wait_for(lock, std::chrono::milliseconds(100));
+  }
+}
+
+void ActorService::PublishStats(double steps_per_s, bool waiting) {
+  msgs::actor_stats_t s{};
+  s.utime = NowUtime();
+  s.seq = stats_seq_++;
+  s.actor_id = config_.actor_id;
+  s.is_eval = config_.eval;
+  s.env_steps_total = env_steps_.load();
+  s.episodes_total = episodes_;
+  s.transitions_sent = transitions_sent_;
+  s.policy_version = policy_version();
+  s.steps_per_s = static_cast<float>(steps_per_s);
+  s.waiting = waiting;
+  stats_pub_.Publish(s);
+}
+
+void ActorService::Run() {
+  const int64_t stats_ns = static_cast<int64_t>(config_.stats_every_s * 1e9);
+  int64_t last_stats_ns = MonotonicNs(), steps_at_stats = 0;
+  auto maybe_stats = [&](bool waiting) {
+    const int64_t now = MonotonicNs();
+    if (now - last_stats_ns < stats_ns) return;
+    PublishStats(static_cast<double>(env_steps_ - steps_at_stats) * 1e9 / static_cast<double>(now - last_stats_ns), waiting);
+    last_stats_ns = now;
+    steps_at_stats = env_steps_;
+  };
+  // Wait for weights (unless acting with initial ones).
+  {
+    std::unique_lock lock(mutex_);
+    while (!stop_ && !policy_) {
+      wake_.wait_for(lock, std::chrono::milliseconds(100));
+      lock.unlock();
+      maybe_stats(true);
+      lock.lock();
+    }
+    if (stop_) return;
+  }
+  std::mt19937_64 rng(static_cast<uint64_t>(config_.seed) * 7919 + 17);
+  std::normal_distribution<float> noise(0.0f, static_cast<float>(config_.noise));
+  const bool noisy = !config_.eval && config_.noise > 0.0;
+  // Episode seeds: disjoint per actor, evaluators apart from training actors.
+  const uint64_t eval_offset = config_.eval ? 3'000'000'000u : 0u;
+  const auto seed = static_cast<uint64_t>(config_.seed), id = static_cast<uint64_t>(config_.actor_id);
+  uint64_t episode_seed = eval_offset + seed * 1'000'003u + id * 100'000'000u;
+  nn::MlpWorkspace ws;
+  std::vector<float> action;
+  while (true) {
+    {
+      std::lock_guard lock(mutex_);
+      if (stop_) break;
+    }
+    if (config_.max_env_steps > 0 && env_steps_ >= config_.max_env_steps) break;
+    const auto start = std::chrono::steady_clock::now();
+    Episode episode;
+    std::shared_ptr<const Policy> policy;
+    {
+      std::lock_guard lock(mutex_);
+      policy = policy_;  // one version per episode
+    }
+    auto obs = env_->Reset(episode_seed++);
+    msgs::episode_report_t report{};
+    report.steps_to_success = -1;
+    for (int t = 0; t < env_->max_steps(); ++t) {
+      policy->Act(obs, action, ws);
+      if (noisy) {
+        for (auto& a : action) a = std::clamp(a + noise(rng), -1.0f, 1.0f);
+      }
+      const auto r = env_->Step(action);
+      const float reward = config_.reward == "sparse" ? r.sparse_reward : r.shaped_reward;
+      episode.steps.push_back({obs, action, reward, r.shaped_reward});
+      report.sparse_return += r.sparse_reward;
+      report.shaped_return += r.shaped_reward;
+      report.final_shaped = r.shaped_reward;
+      obs = r.obs;
+      ++env_steps_;
+      if (r.terminated || r.truncated) {
+        episode.terminated = r.terminated;
+        report.success = r.success;
+        if (r.success) report.steps_to_success = t + 1;
+        break;
+      }
+    }
+    episode.final_obs = obs;
+    const int64_t episode_id = episodes_++;
+    if (!config_.eval) {
+      SendBatch(EpisodeToBatch(episode, config_.n_step, static_cast<float>(config_.gamma), false, policy->version,
+                               config_.actor_id, episode_id));
+    }
+    report.utime = NowUtime();
+    report.seq = report_seq_++;
+    report.actor_id = config_.actor_id;
+    report.episode_id = episode_id;
+    report.is_eval = config_.eval;
+    report.task = config_.task;
+    report.reward = config_.reward;
+    report.policy_version = policy->version;
+    report.steps = static_cast<int32_t>(episode.steps.size());
+    report.wall_s = static_cast<float>(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    report_pub_.Publish(report);
+    if (!config_.eval) {
+      bool waiting;
+      {
+        std::lock_guard lock(mutex_);
+        waiting = !config_.never_wait && unacked_.size() >= static_cast<size_t>(config_.max_unacked);
+      }
+      maybe_stats(waiting);
+      ServiceWindow(!config_.never_wait);
+    }
+    maybe_stats(false);
+  }
+  // Give the replay server a moment to acknowledge the last batches.
+  const int64_t deadline = MonotonicNs() + static_cast<int64_t>(config_.resend_after_s * 1e9);
+  std::unique_lock lock(mutex_);
+  while (!unacked_.empty() && MonotonicNs() < deadline) wake_.wait_for(lock, std::chrono::milliseconds(50));
+  if (!unacked_.empty()) spdlog::warn("stopping with {} unacknowledged batch(es)", unacked_.size());
+  lock.unlock();
+  PublishStats(0.0, false);
+}
+
+}  // namespace ddpgfd::actor

@@ -1,0 +1,96 @@
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "actor/policy_weights.h"
+#include "common/bus/bus.h"
+#include "common/config/config_registry.h"
+#include "sim/environment.h"
+
+namespace ddpgfd::actor {
+
+struct ActorServiceConfig {
+  int32_t actor_id = 0;
+  std::string task = "slot";
+  std::string reward = "sparse";  // the reward that trains: sparse | shaped
+  int64_t seed = 1;               // episode seeds and noise
+  double noise = 0.3;             // std of the Gaussian action noise (evaluator: none)
+  bool eval = false;              // evaluator: no noise, inserts nothing, reports only
+  int32_t n_step = 10;
+  double gamma = 0.97;
+  bool initial_weights = false;   // act before any weights arrive, with untrained ones
+  std::vector<std::string> hidden{"64", "64"};  // their shape (initial_weights)
+  int32_t max_unacked = 8;        // batches in flight before a sim actor waits
+  bool never_wait = false;        // robot actor: never waits for the replay (and the rate limiter)
+  // Unacknowledged batches are resent at once when a new replay server shows
+  // itself (another server_id in its acks), and after this long without any ack.
+  double resend_after_s = 10.0;
+  int64_t max_env_steps = 0;      // stop after this many steps (0: until stopped)
+  double stats_every_s = 1.0;
+
+  void Validate() const;  // throws StartupError naming the field
+};
+
+void RegisterActorServiceConfig(ConfigRegistry& registry, ActorServiceConfig& config);
+
+// One environment acting with the newest policy weights plus Gaussian noise:
+// each episode becomes one transition batch (1-step and n-step fields,
+// tagged with the weights version), streamed to the replay server and kept
+// until acknowledged, resent after a replay restart; every episode is
+// reported on EPISODE_REPORT. An evaluator acts without noise and sends
+// nothing but reports.
+class ActorService {
+ public:
+  ActorService(bus::Bus& bus, ActorServiceConfig config);  // throws StartupError
+  ~ActorService();
+  ActorService(const ActorService&) = delete;
+  ActorService& operator=(const ActorService&) = delete;
+
+  void Run();  // until Stop() or max_env_steps
+  void Stop();
+
+  int64_t env_steps() const { return env_steps_.load(); }
+  int64_t batches_sent() const { return next_seq_; }
+  int64_t policy_version() const;
+
+ private:
+  void OnWeights(const ddpgfd_msgs::policy_weights_t& m);
+  void OnAck(const ddpgfd_msgs::transition_ack_t& ack);
+  void SendBatch(ddpgfd_msgs::transition_batch_t batch);
+  // Waits while max_unacked batches are out (sim actors); resends stale ones.
+  void ServiceWindow(bool wait);
+  void PublishStats(double steps_per_s, bool waiting);
+
+  bus::Bus& bus_;
+  ActorServiceConfig config_;
+  std::unique_ptr<sim::Environment> env_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::shared_ptr<const Policy> policy_;       // newest weights
+  std::map<int64_t, ddpgfd_msgs::transition_batch_t> unacked_;  // seq -> batch
+  int64_t acked_through_ = -1;
+  int64_t server_id_ = 0;  // of the replay server that acknowledged last
+  int64_t last_ack_progress_ns_ = 0;
+  int64_t weights_rejected_ = 0;
+
+  std::atomic<int64_t> env_steps_{0};
+  int64_t episodes_ = 0;
+  int64_t next_seq_ = 0;
+  int64_t transitions_sent_ = 0;
+  bus::Publisher<ddpgfd_msgs::transition_batch_t> batch_pub_;
+  bus::Publisher<ddpgfd_msgs::episode_report_t> report_pub_;
+  bus::Publisher<ddpgfd_msgs::actor_stats_t> stats_pub_;
+  int64_t report_seq_ = 0, stats_seq_ = 0;
+  std::vector<bus::Subscription> subscriptions_;  // last: they go first
+};
+
+}  // namespace ddpgfd::actor

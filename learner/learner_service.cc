@@ -1,0 +1,304 @@
+#include "learner/learner_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "actor/policy_weights.h"
+#include "common/error.h"
+#include "common/time.h"
+#include "nn/param_file.h"
+
+namespace ddpgfd::learner {
+
+namespace msgs = ::ddpgfd_msgs;
+using Clock = std::chrono::steady_clock;
+
+void LearnerServiceConfig::Validate() const {
+  if (batch < 1 || batch > 65536) throw StartupError("batch: must be in [1, 65536]");
+  if (!(beta >= 0.0 && beta <= 1.0)) throw StartupError("beta: must be in [0, 1]");
+  if (requests_in_flight < 1 || requests_in_flight > 64) throw StartupError("requests_in_flight: must be in [1, 64]");
+  if (pretrain_updates < 0) throw StartupError("pretrain_updates: must be >= 0");
+  if (publish_every < 1) throw StartupError("publish_every: must be >= 1");
+  if (!(checkpoint_every_s > 0.0)) throw StartupError("checkpoint_every_s: must be > 0");
+  if (max_updates < 0) throw StartupError("max_updates: must be >= 0");
+  if (!(request_timeout_s > 0.0)) throw StartupError("request_timeout_s: must be > 0");
+  if (!(stats_every_s > 0.0)) throw StartupError("stats_every_s: must be > 0");
+}
+
+void RegisterLearnerServiceConfig(ConfigRegistry& r, LearnerServiceConfig& c) {
+  r.Add("learner_id", &c.learner_id, "this learner's id in its messages");
+  r.Add("batch", &c.batch, "minibatch size");
+  r.Add("beta", &c.beta, "importance-sampling exponent");
+  r.Add("requests_in_flight", &c.requests_in_flight, "sample requests kept outstanding");
+  r.Add("pretrain_updates", &c.pretrain_updates, "demonstration-only updates before training");
+  r.Add("pretrain_critic_only", &c.pretrain_critic_only, "pre-training steps the critic only");
+  r.Add("publish_every", &c.publish_every, "K: updates between weight publications");
+  r.Add("checkpoint_dir", &c.checkpoint_dir, "checkpoints (and resume) directory; empty: none");
+  r.Add("checkpoint_every_s", &c.checkpoint_every_s, "T: seconds between checkpoints");
+  r.Add("policy_out", &c.policy_out, "policy file written at shutdown (normalizer, actor, critic)");
+  r.Add("max_updates", &c.max_updates, "stop after this many updates (0: until stopped)");
+  r.Add("request_timeout_s", &c.request_timeout_s, "resend in-flight sample requests after this long without an answer");
+  r.Add("stats_every_s", &c.stats_every_s, "seconds between LEARNER_STATS messages");
+}
+
+LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, DdpgfdConfig learner_config,
+                               ObservationNormalizer normalizer)
+    : bus_(bus),
+      config_((config.Validate(), std::move(config))),
+      learner_(learner_config),
+      normalizer_(std::move(normalizer)),
+      versions_(config_.checkpoint_dir),
+      request_pub_(bus.MakePublisher(bus::kSampleRequest)),
+      priority_pub_(bus.MakePublisher(bus::kPriorityUpdate)),
+      weights_pub_(bus.MakePublisher(bus::kPolicyWeights)),
+      stats_pub_(bus.MakePublisher(bus::kLearnerStats)) {
+  if (!config_.checkpoint_dir.empty()) {
+    if (const auto c = LoadCheckpoint(config_.checkpoint_dir, learner_, normalizer_)) {
+      resumed_ = true;
+      pretrained_ = c->pretrained;
+      version_ = c->policy_version;
+      spdlog::info("resumed from {} at update {} (weights version {})", config_.checkpoint_dir, c->updates,
+                   c->policy_version);
+    }
+  }
+  if (config_.pretrain_updates == 0) pretrained_ = true;
+  response_sub_ = bus_.Subscribe<msgs::sample_response_t>(bus::kSampleResponse,
+                                                            [this](const auto& r) { OnResponse(r); });
+}
+
+LearnerService::~LearnerService() { response_sub_.reset(); }
+
+void LearnerService::Stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+}
+
+void LearnerService::OnResponse(const msgs::sample_response_t& response) {
+  {
+    std::lock_guard lock(mutex_);
+    if (in_flight_.find(response.request_id) == in_flight_.end()) return;  // another learner's, or answered twice
+    responses_.push_back(response);
+  }
+  wake_.notify_all();
+}
+
+void LearnerService::SendRequest(bool demos_only) {
+  msgs::sample_request_t r{};
+  r.utime = NowUtime();
+  r.seq = request_seq_++;
+  r.learner_id = config_.learner_id;
+  r.batch_size = config_.batch;
+  r.beta = static_cast<float>(config_.beta);
+  r.learner_step = learner_.updates();
+  r.demos_only = demos_only;
+  {
+    std::lock_guard lock(mutex_);
+    r.request_id = next_request_id_++;
+    in_flight_[r.request_id] = demos_only;
+  }
+  if (Status s = request_pub_.Publish(r); !s.ok()) spdlog::warn("sample request: {}", s.message());
+}
+
+void LearnerService::ResendInFlight() {
+  std::map<int64_t, bool> copy;
+  {
+    std::lock_guard lock(mutex_);
+    copy = in_flight_;
+  }
+  for (const auto& [id, demos_only] : copy) {
+    msgs::sample_request_t r{};
+    r.utime = NowUtime();
+    r.seq = request_seq_++;
+    r.learner_id = config_.learner_id;
+    r.request_id = id;
+    r.batch_size = config_.batch;
+    r.beta = static_cast<float>(config_.beta);
+    r.learner_step = learner_.updates();
+    r.demos_only = demos_only;
+    request_pub_.Publish(r);
+  }
+}
+
+bool LearnerService::ToBatch(const msgs::sample_response_t& response) {
+  const auto& c = learner_.config();
+  const int n = response.num_items;
+  if (n < 1 || static_cast<size_t>(n) != response.items.size()) return false;
+  batch_.Resize(c.obs_dim, c.act_dim, n);
+  keys_.resize(static_cast<size_t>(n));
+  std::vector<float> s, s_next, s_n;
+  for (int i = 0; i < n; ++i) {
+    const auto& item = response.items[static_cast<size_t>(i)];
+    const auto& t = item.transition;
+    if (t.obs_dim != c.obs_dim || t.act_dim != c.act_dim || !std::isfinite(item.is_weight)) return false;
+    s = normalizer_.Applied(t.s);
+    s_next = normalizer_.Applied(t.s_next);
+    s_n = normalizer_.Applied(t.s_n);
+    for (int k = 0; k < c.obs_dim; ++k) {
+      batch_.s(k, i) = s[static_cast<size_t>(k)];
+      batch_.s_next(k, i) = s_next[static_cast<size_t>(k)];
+      batch_.s_n(k, i) = s_n[static_cast<size_t>(k)];
+    }
+    for (int k = 0; k < c.act_dim; ++k) batch_.a(k, i) = t.a[static_cast<size_t>(k)];
+    batch_.r[i] = t.r;
+    batch_.n_step_return[i] = t.n_step_return;
+    batch_.gamma_n[i] = t.gamma_n;
+    batch_.done[i] = t.done ? 1.0f : 0.0f;
+    batch_.n_step_done[i] = t.n_step_done ? 1.0f : 0.0f;
+    batch_.is_demo[i] = t.is_demo ? 1.0f : 0.0f;
+    batch_.weight[i] = item.is_weight;
+    keys_[static_cast<size_t>(i)] = {item.key.slot, item.key.generation};
+  }
+  return batch_.s.allFinite() && batch_.s_next.allFinite() && batch_.s_n.allFinite() && batch_.a.allFinite() &&
+         batch_.r.allFinite() && batch_.n_step_return.allFinite() && batch_.gamma_n.allFinite();
+}
+
+void LearnerService::PublishWeights() {
+  const int64_t version = versions_.Next();
+  auto m = actor::ToWeightsMessage(learner_.actor(), normalizer_, version, learner_.updates());
+  m.seq = weights_seq_++;
+  if (Status s = weights_pub_.Publish(m); !s.ok()) spdlog::warn("weights: {}", s.message());
+  version_ = version;
+}
+
+void LearnerService::PublishStats(double updates_per_s, bool pretraining) {
+  msgs::learner_stats_t s{};
+  s.utime = NowUtime();
+  s.seq = stats_seq_++;
+  s.learner_id = config_.learner_id;
+  s.learner_step = learner_.updates();
+  s.pretraining = pretraining;
+  s.policy_version = version_.load();
+  s.updates_per_s = static_cast<float>(updates_per_s);
+  s.critic_loss = static_cast<float>(last_.critic_loss);
+  s.actor_loss = static_cast<float>(last_.actor_loss);
+  s.mean_q = static_cast<float>(last_.mean_q);
+  s.mean_abs_td = static_cast<float>(last_.mean_abs_td);
+  s.demo_fraction = static_cast<float>(last_.demo_fraction);
+  {
+    std::lock_guard lock(mutex_);
+    s.requests_in_flight = static_cast<int32_t>(in_flight_.size());
+  }
+  stats_pub_.Publish(s);
+}
+
+void LearnerService::Checkpoint() {
+  if (config_.checkpoint_dir.empty()) return;
+  try {
+    SaveCheckpoint(config_.checkpoint_dir, learner_, normalizer_, {learner_.updates(), version_.load(), pretrained_});
+  } catch (const std::exception& e) {
+    spdlog::error("checkpoint: {}", e.what());
+  }
+}
+
+void LearnerService::Run() {
+  const auto stats_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.stats_every_s));
+  const auto checkpoint_period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.checkpoint_every_s));
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.request_timeout_s));
+  auto next_stats = Clock::now(), next_checkpoint = Clock::now() + checkpoint_period, last_stats = Clock::now();
+  auto last_heard = Clock::now();
+  int64_t updates_at_stats = learner_.updates();
+  int64_t pretrain_done = 0;
+  // Actors act once weights exist: after pre-training, or at once when
+  // resumed or not pre-training.
+  if (pretrained_) PublishWeights();
+  while (true) {
+    if (config_.max_updates > 0 && learner_.updates() >= config_.max_updates) break;
+    // Keep the pipeline full; pre-training asks for demonstrations only.
+    size_t outstanding;
+    {
+      std::lock_guard lock(mutex_);
+      outstanding = in_flight_.size();
+    }
+    const int64_t pretrain_left = pretrained_ ? 0 : config_.pretrain_updates - pretrain_done;
+    while (outstanding < static_cast<size_t>(config_.requests_in_flight) &&
+           (pretrained_ || static_cast<int64_t>(outstanding) < pretrain_left)) {
+      SendRequest(!pretrained_);
+      ++outstanding;
+    }
+    msgs::sample_response_t response;
+    bool got = false;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, std::chrono::milliseconds(100), [&] { return stop_ || !responses_.empty(); });
+      if (stop_) break;
+      if (!responses_.empty()) {
+        response = std::move(responses_.front());
+        responses_.pop_front();
+        const auto it = in_flight_.find(response.request_id);
+        got = it != in_flight_.end();
+        if (got) in_flight_.erase(it);
+      }
+    }
+    const auto now = Clock::now();
+    if (got) {
+      last_heard = now;
+      if (response.status == msgs::sample_response_t::STATUS_OK && ToBatch(response)) {
+        const bool pretraining = !pretrained_;
+        last_ = learner_.Update(batch_, &priorities_, !(pretraining && config_.pretrain_critic_only));
+        msgs::priority_update_t u{};
+        u.utime = NowUtime();
+        u.seq = priority_seq_++;
+        u.learner_id = config_.learner_id;
+        u.learner_step = learner_.updates();
+        u.request_id = response.request_id;
+        u.num_items = static_cast<int32_t>(keys_.size());
+        for (size_t i = 0; i < keys_.size(); ++i) {
+          msgs::replay_key_t k{};
+          k.slot = keys_[i].slot;
+          k.generation = keys_[i].generation;
+          u.keys.push_back(k);
+          u.priorities.push_back(static_cast<float>(priorities_[i]));
+        }
+        priority_pub_.Publish(u);
+        if (pretraining && ++pretrain_done >= config_.pretrain_updates) {
+          pretrained_ = true;
+          spdlog::info("pre-training done: {} updates on demonstrations", pretrain_done);
+          PublishWeights();
+        }
+        if (learner_.updates() % config_.publish_every == 0) PublishWeights();
+      } else if (response.status == msgs::sample_response_t::STATUS_NOT_ENOUGH_DATA) {
+        if (!pretrained_ && response.num_demos == 0) {
+          spdlog::warn("no demonstrations in the replay: skipping pre-training");
+          pretrained_ = true;
+          PublishWeights();
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      } else {
+        ++bad_responses_;
+      }
+    } else if (now - last_heard > timeout) {
+      // Nothing for a while: the replay server may have restarted and lost
+      // what was in flight (it ignores copies of what it still holds).
+      ResendInFlight();
+      last_heard = now;
+    }
+    if (now >= next_stats) {
+      const double dt = std::chrono::duration<double>(now - last_stats).count();
+      PublishStats(static_cast<double>(learner_.updates() - updates_at_stats) / std::max(dt, 1e-9), !pretrained_);
+      last_stats = now;
+      updates_at_stats = learner_.updates();
+      next_stats = now + stats_period;
+    }
+    if (now >= next_checkpoint) {
+      Checkpoint();
+      next_checkpoint = now + checkpoint_period;
+    }
+  }
+  PublishWeights();
+  Checkpoint();
+  if (!config_.policy_out.empty()) {
+    const nn::Mlp norm = normalizer_.AsNetwork();
+    nn::SaveNetworks(config_.policy_out, {{"normalizer", &norm, nullptr},
+                                          {"actor", &learner_.actor(), nullptr},
+                                          {"critic", &learner_.critic(), nullptr}});
+  }
+}
+
+}  // namespace ddpgfd::learner

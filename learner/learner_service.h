@@ -1,0 +1,102 @@
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "common/bus/bus.h"
+#include "common/config/config_registry.h"
+#include "learner/checkpoint.h"
+#include "learner/ddpgfd_update.h"
+#include "learner/observation_normalizer.h"
+#include "replay_server/prioritized_replay.h"
+
+namespace ddpgfd::learner {
+
+struct LearnerServiceConfig {
+  int32_t learner_id = 0;
+  int32_t batch = 64;
+  double beta = 1.0;                // importance-sampling exponent
+  int32_t requests_in_flight = 2;   // sample requests kept outstanding (pipelining)
+  int32_t pretrain_updates = 500;   // demonstration-only updates before training
+  bool pretrain_critic_only = false;
+  int32_t publish_every = 100;      // K: updates between weight publications
+  std::string checkpoint_dir;       // "" : no checkpoints, no resume
+  double checkpoint_every_s = 60.0; // T
+  std::string policy_out;           // written at shutdown: normalizer, actor, critic (policy.nn)
+  int64_t max_updates = 0;          // stop after this many updates (0: until stopped)
+  double request_timeout_s = 2.0;   // resend what is in flight after hearing nothing this long
+  double stats_every_s = 1.0;
+
+  void Validate() const;  // throws StartupError naming the field
+};
+
+void RegisterLearnerServiceConfig(ConfigRegistry& registry, LearnerServiceConfig& config);
+
+// The learner as a process (DESIGN.md): k pre-training updates on
+// demonstrations, then DDPGfD updates on minibatches it keeps
+// requests_in_flight requests ahead for; new priorities back to the replay;
+// versioned weights (with the observation normaliser) every K updates on the
+// transient-local POLICY_WEIGHTS channel; checkpoints every T seconds and at
+// the end; resumes from the latest checkpoint in checkpoint_dir.
+class LearnerService {
+ public:
+  LearnerService(bus::Bus& bus, LearnerServiceConfig config, DdpgfdConfig learner_config,
+                 ObservationNormalizer normalizer);  // throws StartupError
+  ~LearnerService();
+  LearnerService(const LearnerService&) = delete;
+  LearnerService& operator=(const LearnerService&) = delete;
+
+  // Learns until Stop() or max_updates; then checkpoints and writes policy_out.
+  void Run();
+  void Stop();
+
+  int64_t updates() const { return learner_.updates(); }
+  int64_t policy_version() const { return version_.load(); }
+  bool resumed() const { return resumed_; }
+
+ private:
+  void OnResponse(const ddpgfd_msgs::sample_response_t& response);
+  void SendRequest(bool demos_only);
+  void ResendInFlight();
+  void PublishWeights();
+  void PublishStats(double updates_per_s, bool pretraining);
+  void Checkpoint();
+  // Sampled items -> a normalised minibatch; false when the items are unusable.
+  bool ToBatch(const ddpgfd_msgs::sample_response_t& response);
+
+  bus::Bus& bus_;
+  LearnerServiceConfig config_;
+  DdpgfdLearner learner_;
+  ObservationNormalizer normalizer_;
+  VersionReservation versions_;
+  std::atomic<int64_t> version_{-1};
+  bool pretrained_ = false;
+  bool resumed_ = false;
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::deque<ddpgfd_msgs::sample_response_t> responses_;
+  std::map<int64_t, bool> in_flight_;  // request id -> demos_only
+  int64_t next_request_id_ = 0;
+
+  replay::TransitionBatch batch_;
+  std::vector<replay::ReplayKey> keys_;
+  std::vector<double> priorities_;
+  UpdateMetrics last_;
+  bus::Publisher<ddpgfd_msgs::sample_request_t> request_pub_;
+  bus::Publisher<ddpgfd_msgs::priority_update_t> priority_pub_;
+  bus::Publisher<ddpgfd_msgs::policy_weights_t> weights_pub_;
+  bus::Publisher<ddpgfd_msgs::learner_stats_t> stats_pub_;
+  int64_t request_seq_ = 0, priority_seq_ = 0, weights_seq_ = 0, stats_seq_ = 0;
+  int64_t bad_responses_ = 0;
+  bus::Subscription response_sub_;  // last: goes first
+};
+
+}  // namespace ddpgfd::learner
