@@ -23,6 +23,7 @@ void ActorServiceConfig::Validate() const {
   if (!(gamma >= 0.0 && gamma <= 1.0)) throw StartupError("gamma: must be in [0, 1]");
   if (hidden.empty()) throw StartupError("hidden: at least one hidden layer");
   if (max_unacked < 1) throw StartupError("max_unacked: must be >= 1");
+  if (eval_episodes < 1) throw StartupError("eval_episodes: must be >= 1");
   if (!(resend_after_s > 0.0)) throw StartupError("resend_after_s: must be > 0");
   if (max_env_steps < 0) throw StartupError("max_env_steps: must be >= 0");
   if (!(stats_every_s > 0.0)) throw StartupError("stats_every_s: must be > 0");
@@ -35,6 +36,7 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
   r.Add("seed", &c.seed, "seed of the episodes and the noise");
   r.Add("noise", &c.noise, "std of the Gaussian action noise");
   r.Add("eval", &c.eval, "evaluator: no noise, inserts nothing, reports episodes");
+  r.Add("eval_episodes", &c.eval_episodes, "evaluator: episodes per weights version (then it waits for a newer one)");
   r.Add("n_step", &c.n_step, "n of the n-step return");
   r.Add("gamma", &c.gamma, "discount of the n-step return");
   r.Add("initial_weights", &c.initial_weights, "act with untrained weights until the learner's arrive");
@@ -194,9 +196,27 @@ void ActorService::Run() {
   uint64_t episode_seed = eval_offset + seed * 1'000'003u + id * 100'000'000u;
   nn::MlpWorkspace ws;
   std::vector<float> action;
+  int64_t eval_version = -3;
+  int eval_done = 0;
   while (true) {
     {
-      std::lock_guard lock(mutex_);
+      std::unique_lock lock(mutex_);
+      if (config_.eval) {
+        // An evaluator scores each weights version it sees over eval_episodes
+        // episodes, then waits for a newer one instead of spinning.
+        if (policy_->version != eval_version) {
+          eval_version = policy_->version;
+          eval_done = 0;
+        }
+        while (!stop_ && eval_done >= config_.eval_episodes && policy_->version == eval_version) {
+          wake_.wait_for(lock, std::chrono::milliseconds(100));
+        }
+        if (policy_->version != eval_version) {
+          eval_version = policy_->version;
+          eval_done = 0;
+        }
+        ++eval_done;
+      }
       if (stop_) break;
     }
     if (config_.max_env_steps > 0 && env_steps_ >= config_.max_env_steps) break;

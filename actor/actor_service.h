@@ -23,6 +23,7 @@ struct ActorServiceConfig {
   int64_t seed = 1;               // episode seeds and noise
   double noise = 0.3;             // std of the Gaussian action noise (evaluator: none)
   bool eval = false;              // evaluator: no noise, inserts nothing, reports only
+  int32_t eval_episodes = 20;     // evaluator: episodes per weights version, then it waits for a newer one
   int32_t n_step = 10;
   double gamma = 0.97;
   bool initial_weights = false;   // act before any weights arrive, with untrained ones

@@ -13,6 +13,12 @@ void RateLimiterConfig::Validate() const {
   if (!(tolerance > 0.0 && tolerance < 1.0)) throw StartupError("rate_limiter.tolerance: must be in (0, 1)");
 }
 
+double RateLimiter::Slack() const {
+  const double effective = static_cast<double>(std::max<int64_t>(0, inserted_ - config_.min_size));
+  const double r = config_.replay_ratio;
+  return std::max(0.0, r * static_cast<double>(largest_insert_) / 2.0 - r * config_.tolerance * effective) + 1.0;
+}
+
 bool RateLimiter::CanInsert(int64_t n) const {
   if (config_.replay_ratio == 0.0 || inserted_ + n <= config_.min_size) return true;
   // After the insert, the ratio may not fall under the band's floor (beyond the slack).

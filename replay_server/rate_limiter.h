@@ -15,8 +15,9 @@ struct RateLimiterConfig {
 // Holds the replay ratio U / (I - min_size) (U training samples served, I
 // agent transitions inserted) inside replay_ratio * [1 - tolerance, 1 + tolerance]:
 // inserts wait while the learner is behind, samples wait while the actors are.
-// A slack of replay_ratio times the largest insert seen keeps the two from ever
-// blocking each other when the band is narrower than one insert. Pure logic;
+// While the band is narrower than one insert, a slack (half an insert's worth
+// of samples, shrinking as the band widens) keeps the two from ever blocking
+// each other: both wait only if 2 slack < ratio (1 - tol) n - 2 ratio tol E. Pure logic;
 // the caller does the waiting. Not thread-safe.
 class RateLimiter {
  public:
@@ -36,7 +37,7 @@ class RateLimiter {
   const RateLimiterConfig& config() const { return config_; }
 
  private:
-  double Slack() const { return config_.replay_ratio * static_cast<double>(largest_insert_); }
+  double Slack() const;
 
   RateLimiterConfig config_;
   int64_t inserted_ = 0;

@@ -17,6 +17,21 @@ foreach(t lcm_two_process_test dds_reliable_test dds_transient_local_test)
   add_dependencies(${t} bus_peer)
 endforeach()
 
+# The distributed stack as processes: one ctest (and network namespace) per case.
+find_package(nlohmann_json REQUIRED)
+add_executable(stack_test integration/stack_test.cc)
+ddpgfd_target_options(stack_test)
+target_link_libraries(stack_test PRIVATE ddpgfd::bus nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(stack_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(stack_test ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor)
+foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinTolerance
+        Stack.ReplayKilledAndRestartedLosesNothing Stack.LearnerKilledResumesAndVersionsNeverGoBack
+        Stack.LateActorGetsTheWeightsWithinASecond Stack.MalformedMessagesAreDroppedAndCounted)
+  add_test(NAME stack_test.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:stack_test> --gtest_filter=${case})
+  set_tests_properties(stack_test.${case} PROPERTIES TIMEOUT 420 LABELS "integration;netns")
+endforeach()
+
 # Learning core.
 ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
 ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.cc DEPS ddpgfd::replay)

@@ -4,5 +4,7 @@ add_subdirectory(train)
 
 ddpgfd_add_executable(ddpgfd SOURCES ddpgfd_main.cc DEPS ddpgfd::train)
 ddpgfd_add_executable(ddpgfd-mirror SOURCES mirror_main.cc DEPS ddpgfd::bus ddpgfd::tools)
+# `ddpgfd train --distributed` starts these.
+add_dependencies(ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor ddpgfd-mirror)
 
 install(PROGRAMS lcm-spy DESTINATION bin RENAME ddpgfd-lcm-spy)

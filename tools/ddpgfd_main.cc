@@ -1,4 +1,5 @@
-// ddpgfd: the project's command line. `ddpgfd train ...` trains in one process;
+// ddpgfd: the project's command line. `ddpgfd train ...` trains in one process
+// (or, with --distributed, launches the stack as processes);
 // `ddpgfd demos ...` records demonstrations into a log.
 #include <spdlog/spdlog.h>
 
@@ -8,6 +9,7 @@
 #include "common/logging.h"
 #include "tools/demos/demo_log.h"
 #include "tools/demos/demo_recorder.h"
+#include "tools/train/distributed_trainer.h"
 #include "tools/train/in_process_trainer.h"
 
 using namespace ddpgfd;
@@ -24,6 +26,16 @@ int main(int argc, char** argv) {
   train::RegisterTrainConfig(registry, config);
   registry.Add("log-level", &log_level, "trace|debug|info|warn|error");
   train_cmd->add_flag("--no-demos", no_demos, "no demonstrations: plain DDPG (same machinery)");
+  train::DistributedOptions distributed;
+  bool use_distributed = false;
+  train_cmd->add_flag("--distributed", use_distributed,
+                      "run the stack as processes: ddpgfd-replay, ddpgfd-learner, --actors ddpgfd-actor and an evaluator");
+  train_cmd->add_option("--actors", distributed.actors, "--distributed: sim actor processes")->capture_default_str()->check(CLI::Range(1, 256));
+  train_cmd->add_option("--publish-every", distributed.publish_every, "--distributed: learner updates between weight publications")
+      ->capture_default_str()->check(CLI::Range(1, 1000000));
+  bool no_evaluator = false;
+  train_cmd->add_flag("--no-evaluator", no_evaluator, "--distributed: no evaluator process (no curve)");
+  train_cmd->add_flag("--mirror", distributed.mirror, "--distributed: also run ddpgfd-mirror (DDS streams onto LCM for lcm-spy)");
   CLI::App* demos_cmd = app.add_subcommand("demos", "record scripted demonstrations into an LCM log");
   std::string demo_task = "peg", demo_out;
   int demo_count = 100;
@@ -59,7 +71,9 @@ int main(int argc, char** argv) {
     if (config.out.empty()) throw StartupError("--out: an output directory is required");
     config.Validate();
     spdlog::info("effective config:\n{}", registry.Dump());
-    const auto result = train::Train(config, [](const std::string& line) { spdlog::info("{}", line); });
+    distributed.evaluator = !no_evaluator;
+    const auto print = [](const std::string& line) { spdlog::info("{}", line); };
+    const auto result = use_distributed ? train::TrainDistributed(config, distributed, print) : train::Train(config, print);
     std::printf("final evaluation: %.1f%% success over %d episodes (mean return %.2f), %ld updates in %.1f s\n",
                 100.0 * result.final_eval.success_rate, config.final_eval_episodes, result.final_eval.mean_return,
                 static_cast<long>(result.updates), result.wall_s);

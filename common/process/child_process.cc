@@ -1,5 +1,6 @@
 #include "common/process/child_process.h"
 
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -13,13 +14,25 @@
 
 namespace ddpgfd {
 
-ChildProcess::ChildProcess(const std::vector<std::string>& argv) {
+ChildProcess::ChildProcess(const std::vector<std::string>& argv) : ChildProcess(argv, std::string()) {}
+
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& output_file) {
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  int out_fd = -1;
+  if (!output_file.empty()) {
+    out_fd = open(output_file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (out_fd < 0) throw std::runtime_error("cannot open " + output_file);
+  }
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
   if (pid_ == 0) {
-    dup2(fds[1], STDOUT_FILENO);
+    if (out_fd >= 0) {
+      dup2(out_fd, STDOUT_FILENO);
+      dup2(out_fd, STDERR_FILENO);
+    } else {
+      dup2(fds[1], STDOUT_FILENO);
+    }
     close(fds[0]);
     close(fds[1]);
     std::vector<char*> args;
@@ -29,6 +42,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv) {
     _exit(127);
   }
   close(fds[1]);
+  if (out_fd >= 0) close(out_fd);
   stdout_fd_ = fds[0];
 }
 

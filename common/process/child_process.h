@@ -15,6 +15,8 @@ namespace ddpgfd {
 class ChildProcess {
  public:
   explicit ChildProcess(const std::vector<std::string>& argv);  // throws std::runtime_error
+  // Its stdout and stderr appended to `output_file` instead (ReadLine sees EOF).
+  ChildProcess(const std::vector<std::string>& argv, const std::string& output_file);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

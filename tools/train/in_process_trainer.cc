@@ -19,48 +19,11 @@
 #include "sim/observation_samples.h"
 #include "tools/demos/demo_log.h"
 #include "tools/demos/demo_recorder.h"
+#include "tools/train/train_outputs.h"
 
 namespace ddpgfd::train {
 
 namespace {
-
-float TrainingReward(const TrainConfig& c, const sim::StepResult& r) {
-  return c.reward == "sparse" ? r.sparse_reward : r.shaped_reward;
-}
-
-// Episodes of the deterministic policy (no noise), seeds disjoint from training.
-CurvePoint Evaluate(const TrainConfig& c, learner::DdpgfdLearner& learner, const learner::ObservationNormalizer& norm,
-                    sim::Environment& env, int episodes, uint64_t seed_base, double* success_steps = nullptr) {
-  CurvePoint p;
-  std::vector<float> action(static_cast<size_t>(env.act_dim()));
-  int64_t steps_of_successes = 0;
-  int successes = 0;
-  for (int e = 0; e < episodes; ++e) {
-    auto obs = env.Reset(seed_base + static_cast<uint64_t>(e));
-    double ret = 0.0;
-    for (int t = 0; t < env.max_steps(); ++t) {
-      norm.Apply(obs);
-      learner.Act(obs.data(), action.data());
-      const auto r = env.Step(action);
-      ret += TrainingReward(c, r);
-      obs = r.obs;
-      if (r.terminated || r.truncated) {
-        p.mean_shaped += r.shaped_reward;
-        if (r.success) {
-          ++successes;
-          steps_of_successes += t + 1;
-        }
-        break;
-      }
-    }
-    p.mean_return += ret;
-  }
-  p.success_rate = static_cast<double>(successes) / episodes;
-  p.mean_return /= episodes;
-  p.mean_shaped /= episodes;
-  if (success_steps != nullptr) *success_steps = successes ? static_cast<double>(steps_of_successes) / successes : 0.0;
-  return p;
-}
 
 learner::ObservationNormalizer MakeNormalizer(sim::Environment& env) {
   return learner::ObservationNormalizer::FromSamples(sim::RandomActionObservations(env));
@@ -68,53 +31,12 @@ learner::ObservationNormalizer MakeNormalizer(sim::Environment& env) {
 
 void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner::DdpgfdLearner& learner,
                   const learner::ObservationNormalizer& norm) {
-  namespace fs = std::filesystem;
-  fs::create_directories(c.out);
-  {
-    std::ofstream csv(c.out + "/curve.csv");
-    csv << "env_step,success_rate,mean_return,mean_shaped\n";
-    for (const auto& p : result.curve) {
-      csv << p.env_step << ',' << p.success_rate << ',' << p.mean_return << ',' << p.mean_shaped << '\n';
-    }
-  }
+  std::filesystem::create_directories(c.out);
   const nn::Mlp normalizer = norm.AsNetwork();
   nn::SaveNetworks(c.out + "/policy.nn", {{"normalizer", &normalizer, nullptr},
                                           {"actor", &learner.actor(), nullptr},
                                           {"critic", &learner.critic(), nullptr}});
-  const nlohmann::json summary = {
-      {"final_eval_success", result.final_eval.success_rate},
-      {"final_eval_mean_return", result.final_eval.mean_return},
-      {"final_eval_mean_shaped", result.final_eval.mean_shaped},
-      {"final_eval_episodes", c.final_eval_episodes},
-      {"steps_per_success", result.success_mean_steps},
-      {"demos", result.demos},
-      {"demo_success", result.demo_success},
-      {"demo_mean_steps", result.demo_mean_steps},
-      {"env_steps", result.env_steps},
-      {"updates", result.updates},
-      {"wall_s", result.wall_s},
-      {"config",
-       {{"task", c.task}, {"reward", c.reward}, {"algo", c.algo}, {"demos", c.demos}, {"seed", c.seed},
-        {"env_steps", c.env_steps}, {"updates_per_step", c.updates_per_step}, {"batch", c.batch},
-        {"n_step", c.n_step}, {"noise", c.noise}, {"pretrain_updates", c.pretrain_updates}, {"beta", c.beta},
-        {"actor_hidden", c.learner.actor_hidden}, {"critic_hidden", c.learner.critic_hidden},
-        {"actor_lr", c.learner.actor_lr}, {"critic_lr", c.learner.critic_lr}, {"gamma", c.learner.gamma},
-        {"lambda1", c.learner.lambda1}, {"lambda2", c.learner.lambda2}, {"lambda3", c.learner.lambda3},
-        {"eps", c.learner.eps}, {"eps_demo", c.learner.eps_demo}, {"target_period", c.learner.target_period},
-        {"tau", c.learner.tau}, {"alpha", c.replay.alpha}, {"replay_capacity", c.replay.capacity}}}};
-  std::ofstream(c.out + "/summary.json") << summary.dump(2) << '\n';
-  // The PNG through gnuplot (scripts/setup installs gnuplot-nox).
-  const std::string script = c.out + "/curve.gp";
-  std::ofstream(script) << "set terminal pngcairo size 900,500\nset output '" << c.out << "/curve.png'\n"
-                        << "set datafile separator ','\nset key bottom right noenhanced\n"
-                        << "set xlabel 'environment steps'\nset ylabel 'success rate / shaped reward'\n"
-                        << "set yrange [0:1.05]\nset grid\nset title noenhanced\nset title '" << c.algo << (c.HasDemos() ? "" : " (no demos)")
-                        << " on " << c.task << ", " << c.reward << " reward, seed " << c.seed << "'\n"
-                        << "plot '" << c.out << "/curve.csv' skip 1 using 1:2 with linespoints lw 2 title 'success rate', "
-                        << "'' skip 1 using 1:4 with lines title 'shaped reward at episode end'\n";
-  if (std::system(("gnuplot '" + script + "' 2>/dev/null").c_str()) != 0) {
-    std::fprintf(stderr, "warning: gnuplot failed; no curve.png (scripts/setup installs gnuplot-nox)\n");
-  }
+  WriteRunOutputs(c, result, {});
 }
 
 }  // namespace
@@ -184,8 +106,14 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   for (int k = 0; k < c.pretrain_updates && c.HasDemos(); ++k) learn(true, !c.pretrain_critic_only);
 
   const uint64_t eval_seed = 1'000'000'000ull + static_cast<uint64_t>(config.seed) * 100'000;
+  std::vector<float> eval_obs;
+  const ActFn act = [&](const std::vector<float>& obs, std::vector<float>& action) {
+    eval_obs = norm.Applied(obs);
+    action.resize(static_cast<size_t>(c.learner.act_dim));
+    learner.Act(eval_obs.data(), action.data());
+  };
   auto record = [&](int64_t step) {
-    CurvePoint p = Evaluate(c, learner, norm, *eval_env, c.eval_episodes, eval_seed);
+    CurvePoint p = Evaluate(c, act, *eval_env, c.eval_episodes, eval_seed);
     p.env_step = step;
     result.curve.push_back(p);
     if (progress) {
@@ -232,7 +160,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
     if (step % c.eval_every == 0) record(step);
   }
 
-  result.final_eval = Evaluate(c, learner, norm, *eval_env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
+  result.final_eval = Evaluate(c, act, *eval_env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
   result.final_eval.env_step = c.env_steps;
   result.env_steps = c.algo == "bc" ? 0 : c.env_steps;
   result.updates = learner.updates();

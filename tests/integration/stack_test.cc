@@ -1,0 +1,312 @@
+// The distributed stack as processes (ddpgfd-replay, ddpgfd-learner,
+// ddpgfd-actor), each test in its own network namespace (ctest NETNS).
+#include <gtest/gtest.h>
+#include <lcm/eventlog.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "common/bus/bus.h"
+#include "common/process/child_process.h"
+#include "common/time.h"
+#include "lcmtypes/message_checks.h"
+#include "tests/support/bus_test_util.h"
+
+namespace ddpgfd {
+namespace {
+
+namespace fs = std::filesystem;
+namespace msgs = ::ddpgfd_msgs;
+using Args = std::vector<std::string>;
+
+const std::string kBin = DDPGFD_BINARY_DIR;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Waits until `path` contains `text`; false on timeout.
+bool WaitForText(const std::string& path, const std::string& text, int64_t timeout_ms) {
+  const int64_t end = MonotonicNs() + timeout_ms * 1'000'000;
+  while (MonotonicNs() < end) {
+    if (Slurp(path).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+class Stack : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("ddpgfd-stack-" + std::to_string(getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    ChildProcess demos({kBin + "/tools/ddpgfd", "demos", "--task", "slot", "--count", "10", "--seed", "1", "--out",
+                        Path("demos.lcmlog")});
+    ASSERT_EQ(demos.Wait(60000), 0);
+  }
+  void TearDown() override {
+    processes_.clear();  // SIGKILL what is left
+    if (!HasFailure() && std::getenv("DDPGFD_KEEP_TEST_DIR") == nullptr) fs::remove_all(dir_);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  ChildProcess& Start(const std::string& name, const Args& argv) {
+    processes_[name] = std::make_unique<ChildProcess>(argv, Path(name + ".log"));
+    return *processes_[name];
+  }
+  ChildProcess& StartReplay(const Args& extra = {}) {
+    Args a{kBin + "/replay_server/ddpgfd-replay", "--demos", Path("demos.lcmlog"), "--n_step", "10", "--gamma", "0.97",
+           "--rate_limiter.replay_ratio", "20", "--rate_limiter.min_size", "64", "--data_dir", Path("replay")};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return Start("replay", a);
+  }
+  ChildProcess& StartLearner(const Args& extra = {}) {
+    Args a{kBin + "/learner/ddpgfd-learner", "--task", "slot", "--checkpoint_dir", Path("checkpoints"),
+           "--policy_out", Path("policy.nn")};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return Start("learner", a);
+  }
+  ChildProcess& StartActor(int id, const Args& extra = {}) {
+    Args a{kBin + "/actor/ddpgfd-actor", "--task", "slot", "--actor_id", std::to_string(id), "--seed",
+           std::to_string(id + 1)};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return Start("actor-" + std::to_string(id), a);
+  }
+  // Stops `name` with SIGTERM and returns its exit status.
+  std::optional<int> Stop(const std::string& name) {
+    processes_[name]->Signal(SIGTERM);
+    return processes_[name]->Wait(60000);
+  }
+
+  fs::path dir_;
+  std::map<std::string, std::unique_ptr<ChildProcess>> processes_;
+};
+
+// Every (actor_id, seq) in the replay server's transition log, with the
+// transitions each batch held.
+std::map<int32_t, std::map<int64_t, int>> LoggedBatches(const std::string& path, int* duplicates) {
+  std::map<int32_t, std::map<int64_t, int>> out;
+  *duplicates = 0;
+  lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
+  if (log == nullptr) return out;
+  while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
+    msgs::transition_batch_t b;
+    if (b.decode(e->data, 0, e->datalen) >= 0) {
+      if (out[b.actor_id].count(b.seq)) ++*duplicates;
+      out[b.actor_id][b.seq] = b.num_transitions;
+    }
+    lcm_eventlog_free_event(e);
+  }
+  lcm_eventlog_destroy(log);
+  return out;
+}
+
+// "stopped after X env steps, N batches" from an actor's log.
+std::pair<int64_t, int64_t> ActorTotals(const std::string& log) {
+  const std::string text = Slurp(log);
+  const auto at = text.rfind("stopped after ");
+  if (at == std::string::npos) return {-1, -1};
+  std::istringstream in(text.substr(at + 14));
+  int64_t steps = -1, batches = -1;
+  std::string word;
+  in >> steps >> word >> word >> batches;
+  return {steps, batches};
+}
+
+TEST(StackLaunch, TwoActorsLearnSlot) {
+  const fs::path out = fs::temp_directory_path() / ("ddpgfd-launch-" + std::to_string(getpid()));
+  fs::remove_all(out);
+  ChildProcess train({kBin + "/tools/ddpgfd", "train", "--distributed", "--task", "slot", "--actors", "2",
+                      "--env-steps", "3000", "--eval-every", "500", "--log-level", "warn", "--out", out.string()});
+  ASSERT_EQ(train.Wait(400000), 0) << Slurp((out / "logs/learner.log").string());
+  std::ifstream in(out / "summary.json");
+  const auto summary = nlohmann::json::parse(in);
+  EXPECT_GE(summary["final_eval_success"].get<double>(), 0.9);
+  EXPECT_GE(summary["env_steps"].get<int64_t>(), 3000);
+  EXPECT_GT(summary["updates"].get<int64_t>(), 20000);
+  EXPECT_EQ(summary["distributed"]["actors"].get<int>(), 2);
+  for (const char* f : {"curve.csv", "policy.nn", "checkpoints/latest.json", "replay/transitions.lcmlog",
+                        "logs/replay.log", "logs/learner.log", "logs/actor-0.log", "logs/actor-1.log", "logs/evaluator.log"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  fs::remove_all(out);
+}
+
+TEST_F(Stack, ReplayRatioStaysWithinTolerance) {
+  bus::Bus bus{bus::BusConfig{}};
+  testing::Inbox<msgs::replay_stats_t> stats;
+  auto sub = bus.Subscribe(bus::kReplayStats, stats.Handler());
+  StartReplay({"--rate_limiter.replay_ratio", "8", "--rate_limiter.tolerance", "0.1", "--rate_limiter.min_size", "200"});
+  StartLearner();
+  StartActor(0);
+  StartActor(1);  // slot actors step ~10^5 times/s: far faster than 8 updates per step allow
+  ASSERT_GE(stats.WaitFor(25, 60000), 25u);
+  const auto all = stats.Messages();
+  const auto& last = all.back();
+  EXPECT_GT(last.inserted_total, 2000);
+  EXPECT_NEAR(last.replay_ratio, 8.0, 0.8);
+  bool held = false;
+  for (const auto& s : all) held = held || s.inserts_blocked;
+  EXPECT_TRUE(held) << "the limiter never held the actors";
+}
+
+TEST_F(Stack, ReplayKilledAndRestartedLosesNothing) {
+  bus::Bus bus{bus::BusConfig{}};
+  testing::Inbox<msgs::replay_stats_t> stats;
+  auto sub = bus.Subscribe(bus::kReplayStats, stats.Handler());
+  StartReplay();
+  StartLearner();
+  auto& a0 = StartActor(0, {"--max_env_steps", "3000", "--resend_after_s", "2"});
+  auto& a1 = StartActor(1, {"--max_env_steps", "3000", "--resend_after_s", "2"});
+  // Mid-run: some batches stored, the actors still going.
+  const int64_t end = MonotonicNs() + 60'000'000'000;
+  while (MonotonicNs() < end) {
+    const auto m = stats.Messages();
+    if (!m.empty() && m.back().inserted_total > 800) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  processes_["replay"]->Signal(SIGKILL);
+  ASSERT_TRUE(processes_["replay"]->Wait(5000));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  StartReplay();
+  EXPECT_TRUE(WaitForText(Path("replay.log"), "restored", 30000));
+  EXPECT_EQ(a0.Wait(120000), 0);
+  EXPECT_EQ(a1.Wait(120000), 0);
+  EXPECT_EQ(Stop("learner"), 0);
+  EXPECT_EQ(Stop("replay"), 0);
+  int duplicates = 0;
+  const auto logged = LoggedBatches(Path("replay/transitions.lcmlog"), &duplicates);
+  EXPECT_EQ(duplicates, 0);
+  for (int id : {0, 1}) {
+    const auto [steps, batches] = ActorTotals(Path("actor-" + std::to_string(id) + ".log"));
+    ASSERT_GT(batches, 0) << "actor " << id;
+    const auto& seqs = logged.count(id) ? logged.at(id) : std::map<int64_t, int>{};
+    EXPECT_EQ(static_cast<int64_t>(seqs.size()), batches) << "actor " << id;
+    int64_t transitions = 0, expect = 0;
+    for (const auto& [seq, n] : seqs) {
+      EXPECT_EQ(seq, expect++) << "actor " << id << ": a gap";
+      transitions += n;
+    }
+    EXPECT_EQ(transitions, steps) << "actor " << id << ": every step once";
+  }
+}
+
+TEST_F(Stack, LearnerKilledResumesAndVersionsNeverGoBack) {
+  bus::Bus bus{bus::BusConfig{}};
+  testing::Inbox<msgs::policy_weights_t> weights;
+  testing::Inbox<msgs::learner_stats_t> stats;
+  auto w_sub = bus.Subscribe(bus::kPolicyWeights, weights.Handler());
+  auto s_sub = bus.Subscribe(bus::kLearnerStats, stats.Handler());
+  StartReplay();
+  StartLearner({"--checkpoint_every_s", "1"});
+  StartActor(0);
+  ASSERT_TRUE(WaitForText(Path("checkpoints/latest.json"), "updates", 60000));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  processes_["learner"]->Signal(SIGKILL);
+  ASSERT_TRUE(processes_["learner"]->Wait(5000));
+  std::ifstream in(Path("checkpoints/latest.json"));
+  const auto checkpoint = nlohmann::json::parse(in);
+  const size_t before = weights.Messages().size();
+  StartLearner({"--checkpoint_every_s", "1"});
+  EXPECT_TRUE(WaitForText(Path("learner.log"), "resumed from", 30000));
+  ASSERT_GT(weights.WaitFor(before + 3, 60000), before + 2);
+  const auto all = weights.Messages();
+  for (size_t i = 1; i < all.size(); ++i) EXPECT_GT(all[i].version, all[i - 1].version) << "at message " << i;
+  EXPECT_GE(all.back().learner_step, checkpoint["updates"].get<int64_t>());
+  EXPECT_EQ(Stop("learner"), 0);
+}
+
+TEST_F(Stack, LateActorGetsTheWeightsWithinASecond) {
+  StartReplay();
+  StartLearner({"--pretrain_updates", "0"});
+  ASSERT_TRUE(WaitForText(Path("learner.log"), "effective config", 30000));
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // weights published long before the actor exists
+  const int64_t t0 = MonotonicNs();
+  StartActor(7);
+  ASSERT_TRUE(WaitForText(Path("actor-7.log"), "acting with weights version", 10000));
+  const double seconds = static_cast<double>(MonotonicNs() - t0) * 1e-9;
+  EXPECT_LT(seconds, 1.0);
+  RecordProperty("late_actor_weights_s", std::to_string(seconds));
+}
+
+TEST_F(Stack, MalformedMessagesAreDroppedAndCounted) {
+  bus::Bus bus{bus::BusConfig{}};
+  testing::Inbox<msgs::replay_stats_t> stats;
+  testing::Inbox<msgs::learner_stats_t> learner_stats;
+  auto sub = bus.Subscribe(bus::kReplayStats, stats.Handler());
+  auto lsub = bus.Subscribe(bus::kLearnerStats, learner_stats.Handler());
+  const Args small{"--channels", "TRANSITIONS.max_message_bytes=4000000", "--channels",
+                   "SAMPLE_REQUEST.max_message_bytes=4000000", "--channels", "PRIORITY_UPDATE.max_message_bytes=4000000"};
+  StartReplay(small);
+  StartLearner();
+  StartActor(0);
+  ASSERT_GE(stats.WaitFor(3, 60000), 3u);
+  // Garbage of every kind on each channel the replay server reads.
+  std::vector<uint8_t> too_short{1, 2, 3};
+  std::vector<uint8_t> wrong_fingerprint(64, 0xAB);
+  std::vector<uint8_t> oversized(5'000'000, 0);
+  msgs::transition_batch_t nan_batch{};
+  nan_batch.actor_id = 99;
+  nan_batch.num_transitions = 1;
+  msgs::transition_t t{};
+  t.obs_dim = 2;
+  t.act_dim = 2;
+  t.s = {NAN, 0};
+  t.a = {0, 0};
+  t.s_next = {0, 0};
+  t.s_n = {0, 0};
+  t.n = 1;
+  t.gamma_n = 0.9f;
+  nan_batch.transitions = {t};
+  msgs::priority_update_t nan_update{};
+  nan_update.num_items = 1;
+  nan_update.keys.resize(1);
+  nan_update.priorities = {NAN};
+  msgs::sample_request_t bad_request{};
+  bad_request.request_id = 12345;
+  bad_request.batch_size = -5;
+  auto encode = [](const auto& m) {
+    std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
+    m.encode(b.data(), 0, static_cast<int>(b.size()));
+    return b;
+  };
+  for (const char* channel : {"TRANSITIONS", "SAMPLE_REQUEST", "PRIORITY_UPDATE", "POLICY_WEIGHTS", "TRANSITION_ACK",
+                              "SAMPLE_RESPONSE"}) {
+    auto writer = bus.CreateRawWriter(bus.channels().Get(channel));
+    writer->WaitForReaders(1, 5000);
+    for (const std::vector<uint8_t>* payload : {&too_short, &wrong_fingerprint, &oversized}) writer->Write(*payload);
+  }
+  bus.CreateRawWriter(bus.channels().Get("TRANSITIONS"))->Write(encode(nan_batch));
+  bus.CreateRawWriter(bus.channels().Get("PRIORITY_UPDATE"))->Write(encode(nan_update));
+  bus.CreateRawWriter(bus.channels().Get("SAMPLE_REQUEST"))->Write(encode(bad_request));
+  // Counted, and nothing crashed or stalled: the learner keeps learning.
+  const size_t seen = stats.Messages().size();
+  ASSERT_GE(stats.WaitFor(seen + 4, 30000), seen + 4);
+  EXPECT_GE(stats.Messages().back().dropped_messages_total, 3 * 2 + 2);
+  EXPECT_GE(stats.Messages().back().rejected_priorities_total, 1);
+  const auto l_before = learner_stats.Messages().back().learner_step;
+  const size_t l_seen = learner_stats.Messages().size();
+  ASSERT_GE(learner_stats.WaitFor(l_seen + 3, 30000), l_seen + 3);
+  EXPECT_GT(learner_stats.Messages().back().learner_step, l_before);
+  for (auto& [name, p] : processes_) EXPECT_FALSE(p->Wait(0)) << name << " exited";
+  EXPECT_EQ(Stop("actor-0"), 0);
+  EXPECT_EQ(Stop("learner"), 0);
+  EXPECT_EQ(Stop("replay"), 0);
+}
+
+}  // namespace
+}  // namespace ddpgfd

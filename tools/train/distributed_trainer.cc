@@ -1,0 +1,270 @@
+#include "tools/train/distributed_trainer.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "actor/policy_weights.h"
+#include "common/bus/bus.h"
+#include "common/error.h"
+#include "common/process/child_process.h"
+#include "learner/observation_normalizer.h"
+#include "nn/param_file.h"
+#include "sim/environment.h"
+#include "tools/demos/demo_log.h"
+#include "tools/demos/demo_recorder.h"
+#include "tools/train/train_outputs.h"
+
+namespace ddpgfd::train {
+
+namespace fs = std::filesystem;
+namespace msgs = ::ddpgfd_msgs;
+
+namespace {
+
+std::string FindProgram(const std::string& bin_dir, const std::string& name, const std::string& build_subdir) {
+  std::string dir = bin_dir;
+  if (dir.empty()) dir = fs::read_symlink("/proc/self/exe").parent_path().string();
+  for (const fs::path& candidate : {fs::path(dir) / name, fs::path(dir) / ".." / build_subdir / name}) {
+    if (fs::exists(candidate)) return fs::canonical(candidate).string();
+  }
+  throw StartupError("--distributed: cannot find " + name + " next to ddpgfd (" + dir + ")");
+}
+
+std::string Str(double v) {
+  char b[64];
+  std::snprintf(b, sizeof(b), "%.9g", v);
+  return b;
+}
+
+// What the launcher hears from the stack.
+struct StackView {
+  std::mutex mutex;
+  std::map<int32_t, int64_t> actor_steps;  // training actors' env steps
+  int64_t learner_step = 0, policy_version = -1;
+  double updates_per_s = 0, replay_ratio = 0;
+  int64_t replay_size = 0;
+  std::deque<msgs::episode_report_t> eval_reports;  // newest last
+  int64_t eval_total = 0;
+  int64_t train_episodes = 0, train_successes = 0;
+
+  int64_t EnvSteps() {
+    int64_t total = 0;
+    for (const auto& [id, steps] : actor_steps) total += steps;
+    return total;
+  }
+};
+
+void StopChild(ChildProcess& child, const std::string& name, int64_t timeout_ms) {
+  child.Signal(SIGTERM);
+  if (!child.Wait(timeout_ms)) {
+    std::fprintf(stderr, "warning: %s did not stop in %ld ms; killed\n", name.c_str(), static_cast<long>(timeout_ms));
+    child.Signal(SIGKILL);
+    child.Wait(5000);
+  }
+}
+
+}  // namespace
+
+TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions& options,
+                             const std::function<void(const std::string&)>& progress) {
+  config.Validate();
+  if (config.algo != "ddpgfd") throw StartupError("--distributed: trains ddpgfd (DDPG with --no-demos); --algo bc runs in one process");
+  if (options.actors < 1 || options.actors > 256) throw StartupError("--actors: must be in [1, 256]");
+  if (config.out.empty()) throw StartupError("--out: an output directory is required");
+  const auto start = std::chrono::steady_clock::now();
+  const TrainConfig& c = config;
+  fs::create_directories(c.out + "/logs");
+  auto env = sim::MakeEnvironment(c.task);
+
+  TrainResult result;
+  std::string demo_log;
+  if (c.HasDemos()) {
+    demos::DemoSet set;
+    if (c.DemoCount() > 0) {
+      set = demos::RecordDemos(c.task, c.DemoCount(), static_cast<uint64_t>(c.seed));
+      demo_log = c.out + "/demos.lcmlog";
+      demos::WriteDemoLog(demo_log, set, c.n_step, c.learner.gamma);
+    } else {
+      demo_log = fs::absolute(c.demos).string();
+      set = demos::ReadDemoLog(demo_log, c.task);
+    }
+    int64_t steps = 0;
+    for (const auto& e : set.episodes) steps += static_cast<int64_t>(e.steps.size());
+    result.demos = static_cast<int>(set.episodes.size());
+    result.demo_success = static_cast<double>(set.episodes.size()) / std::max(1, set.attempts);
+    result.demo_mean_steps = static_cast<double>(steps) / std::max<double>(1, static_cast<double>(set.episodes.size()));
+  }
+
+  // The stack's view, over the same buses the processes use.
+  bus::BusConfig bus_config;
+  bus::Bus bus(bus_config);
+  StackView view;
+  std::vector<bus::Subscription> subs;
+  subs.push_back(bus.Subscribe<msgs::actor_stats_t>(bus::kActorStats, [&](const msgs::actor_stats_t& s) {
+    if (s.is_eval) return;
+    std::lock_guard lock(view.mutex);
+    view.actor_steps[s.actor_id] = std::max(view.actor_steps[s.actor_id], s.env_steps_total);
+  }));
+  subs.push_back(bus.Subscribe<msgs::learner_stats_t>(bus::kLearnerStats, [&](const msgs::learner_stats_t& s) {
+    std::lock_guard lock(view.mutex);
+    view.learner_step = s.learner_step;
+    view.policy_version = s.policy_version;
+    view.updates_per_s = s.updates_per_s;
+  }));
+  subs.push_back(bus.Subscribe<msgs::replay_stats_t>(bus::kReplayStats, [&](const msgs::replay_stats_t& s) {
+    std::lock_guard lock(view.mutex);
+    view.replay_ratio = s.replay_ratio;
+    view.replay_size = s.size;
+  }));
+  subs.push_back(bus.Subscribe<msgs::episode_report_t>(bus::kEpisodeReport, [&](const msgs::episode_report_t& r) {
+    std::lock_guard lock(view.mutex);
+    if (r.is_eval) {
+      view.eval_reports.push_back(r);
+      ++view.eval_total;
+      while (view.eval_reports.size() > static_cast<size_t>(c.eval_episodes)) view.eval_reports.pop_front();
+    } else {
+      ++view.train_episodes;
+      view.train_successes += r.success ? 1 : 0;
+    }
+  }));
+
+  const std::string replay_bin = FindProgram(options.bin_dir, "ddpgfd-replay", "replay_server");
+  const std::string learner_bin = FindProgram(options.bin_dir, "ddpgfd-learner", "learner");
+  const std::string actor_bin = FindProgram(options.bin_dir, "ddpgfd-actor", "actor");
+  const std::string gamma = Str(c.learner.gamma), n_step = std::to_string(c.n_step);
+  std::vector<std::string> replay_args{replay_bin, "--task", c.task, "--obs_dim", std::to_string(env->obs_dim()),
+                                       "--act_dim", std::to_string(env->act_dim()), "--n_step", n_step, "--gamma", gamma,
+                                       "--reward", c.reward, "--capacity", std::to_string(c.replay.capacity),
+                                       "--alpha", Str(c.replay.alpha),
+                                       "--rate_limiter.replay_ratio", std::to_string(c.updates_per_step),
+                                       "--rate_limiter.min_size", std::to_string(c.batch),
+                                       "--data_dir", c.out + "/replay"};
+  if (!demo_log.empty()) replay_args.insert(replay_args.end(), {"--demos", demo_log});
+  std::vector<std::string> learner_args{learner_bin, "--task", c.task, "--seed", std::to_string(c.seed),
+                                        "--threads", std::to_string(c.threads), "--batch", std::to_string(c.batch),
+                                        "--beta", Str(c.beta), "--pretrain_updates", std::to_string(c.HasDemos() ? c.pretrain_updates : 0),
+                                        "--pretrain_critic_only", c.pretrain_critic_only ? "true" : "false",
+                                        "--publish_every", std::to_string(options.publish_every),
+                                        "--checkpoint_dir", c.out + "/checkpoints", "--policy_out", c.out + "/policy.nn",
+                                        "--learner.actor_lr", Str(c.learner.actor_lr), "--learner.critic_lr", Str(c.learner.critic_lr),
+                                        "--learner.gamma", gamma, "--learner.lambda1", Str(c.learner.lambda1),
+                                        "--learner.lambda2", Str(c.learner.lambda2), "--learner.lambda3", Str(c.learner.lambda3),
+                                        "--learner.eps", Str(c.learner.eps), "--learner.eps_demo", Str(c.learner.eps_demo),
+                                        "--learner.target_period", std::to_string(c.learner.target_period),
+                                        "--learner.tau", Str(c.learner.tau), "--hidden"};
+  learner_args.insert(learner_args.end(), c.hidden.begin(), c.hidden.end());
+  auto actor_args = [&](int id, bool eval) {
+    std::vector<std::string> a{actor_bin, "--task", c.task, "--reward", c.reward, "--actor_id", std::to_string(id),
+                               "--seed", std::to_string(c.seed * 1000 + id), "--noise", Str(c.noise), "--n_step", n_step,
+                               "--gamma", gamma};
+    if (eval) a.insert(a.end(), {"--eval", "true"});
+    return a;
+  };
+  const std::string logs = c.out + "/logs/";
+  auto replay = std::make_unique<ChildProcess>(replay_args, logs + "replay.log");
+  auto learner = std::make_unique<ChildProcess>(learner_args, logs + "learner.log");
+  std::vector<std::unique_ptr<ChildProcess>> actors;
+  for (int i = 0; i < options.actors; ++i) {
+    actors.push_back(std::make_unique<ChildProcess>(actor_args(i, false), logs + "actor-" + std::to_string(i) + ".log"));
+  }
+  std::unique_ptr<ChildProcess> evaluator, mirror;
+  if (options.evaluator) evaluator = std::make_unique<ChildProcess>(actor_args(1000, true), logs + "evaluator.log");
+  if (options.mirror) {
+    mirror = std::make_unique<ChildProcess>(std::vector<std::string>{FindProgram(options.bin_dir, "ddpgfd-mirror", "tools")},
+                                            logs + "mirror.log");
+  }
+
+  // Watch: progress once a second, curve points every eval_every env steps.
+  int64_t next_point = 0;
+  auto point = [&](int64_t step) {
+    std::lock_guard lock(view.mutex);
+    CurvePoint p;
+    p.env_step = step;
+    for (const auto& r : view.eval_reports) {
+      p.success_rate += r.success ? 1.0 : 0.0;
+      p.mean_return += c.reward == "sparse" ? r.sparse_return : r.shaped_return;
+      p.mean_shaped += r.final_shaped;
+    }
+    if (const auto n = static_cast<double>(view.eval_reports.size()); n > 0) {
+      p.success_rate /= n;
+      p.mean_return /= n;
+      p.mean_shaped /= n;
+    }
+    result.curve.push_back(p);
+  };
+  std::string failure;
+  while (true) {
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    for (auto* child : {replay.get(), learner.get()}) {
+      if (auto status = child->Wait(0)) failure = (child == replay.get() ? "ddpgfd-replay" : "ddpgfd-learner") +
+                                                  std::string(" exited with status ") + std::to_string(*status);
+    }
+    if (!failure.empty()) break;
+    int64_t steps;
+    char line[256];
+    {
+      std::lock_guard lock(view.mutex);
+      steps = view.EnvSteps();
+      int succ = 0;
+      for (const auto& r : view.eval_reports) succ += r.success ? 1 : 0;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::snprintf(line, sizeof(line),
+                    "env steps %7ld/%ld  updates %8ld  replay ratio %5.1f  size %7ld  eval success %5.1f%% (%ld episodes)  "
+                    "weights v%ld  %.0fs",
+                    static_cast<long>(steps), static_cast<long>(c.env_steps), static_cast<long>(view.learner_step),
+                    view.replay_ratio, static_cast<long>(view.replay_size),
+                    view.eval_reports.empty() ? 0.0 : 100.0 * succ / static_cast<double>(view.eval_reports.size()),
+                    static_cast<long>(view.eval_total), static_cast<long>(view.policy_version), elapsed);
+    }
+    if (progress) progress(line);
+    while (next_point <= steps && next_point <= c.env_steps) {
+      point(next_point);
+      next_point += c.eval_every;
+    }
+    if (steps >= c.env_steps) break;
+  }
+  // Clean stop: actors first (their last batches get acknowledged), then the
+  // learner (final checkpoint and policy), then the replay server.
+  for (auto& a : actors) a->Signal(SIGTERM);
+  if (evaluator) evaluator->Signal(SIGTERM);
+  for (size_t i = 0; i < actors.size(); ++i) StopChild(*actors[i], "actor " + std::to_string(i), 20000);
+  if (evaluator) StopChild(*evaluator, "evaluator", 20000);
+  StopChild(*learner, "learner", 60000);
+  StopChild(*replay, "replay", 30000);
+  if (mirror) StopChild(*mirror, "mirror", 10000);
+  subs.clear();
+  if (!failure.empty()) throw StartupError("--distributed: " + failure + " (see " + logs + ")");
+
+  // Final evaluation of the learner's policy, as the in-process trainer does.
+  const auto loaded = nn::LoadNetworks(c.out + "/policy.nn");
+  actor::Policy policy;
+  for (const auto& n : loaded) {
+    if (n.name == "normalizer") policy.normalizer = learner::ObservationNormalizer::FromNetwork(n.network);
+    if (n.name == "actor") policy.actor = n.network;
+  }
+  nn::MlpWorkspace ws;
+  const ActFn act = [&](const std::vector<float>& obs, std::vector<float>& action) { policy.Act(obs, action, ws); };
+  auto eval_env = sim::MakeEnvironment(c.task);
+  const uint64_t eval_seed = 1'000'000'000ull + static_cast<uint64_t>(c.seed) * 100'000;
+  result.final_eval = Evaluate(c, act, *eval_env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
+  result.final_eval.env_step = c.env_steps;
+  {
+    std::lock_guard lock(view.mutex);
+    result.env_steps = view.EnvSteps();
+    result.updates = view.learner_step;
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  WriteRunOutputs(c, result, {{"distributed", {{"actors", options.actors}, {"publish_every", options.publish_every}}}});
+  return result;
+}
+
+}  // namespace ddpgfd::train

@@ -1,0 +1,93 @@
+#include "tools/train/train_outputs.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace ddpgfd::train {
+
+float TrainingReward(const TrainConfig& c, const sim::StepResult& r) {
+  return c.reward == "sparse" ? r.sparse_reward : r.shaped_reward;
+}
+
+CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& env, int episodes, uint64_t seed_base,
+                    double* success_steps) {
+  CurvePoint p;
+  std::vector<float> action(static_cast<size_t>(env.act_dim()));
+  int64_t steps_of_successes = 0;
+  int successes = 0;
+  for (int e = 0; e < episodes; ++e) {
+    auto obs = env.Reset(seed_base + static_cast<uint64_t>(e));
+    double ret = 0.0;
+    for (int t = 0; t < env.max_steps(); ++t) {
+      act(obs, action);
+      const auto r = env.Step(action);
+      ret += TrainingReward(c, r);
+      obs = r.obs;
+      if (r.terminated || r.truncated) {
+        p.mean_shaped += r.shaped_reward;
+        if (r.success) {
+          ++successes;
+          steps_of_successes += t + 1;
+        }
+        break;
+      }
+    }
+    p.mean_return += ret;
+  }
+  p.success_rate = static_cast<double>(successes) / episodes;
+  p.mean_return /= episodes;
+  p.mean_shaped /= episodes;
+  if (success_steps != nullptr) *success_steps = successes ? static_cast<double>(steps_of_successes) / successes : 0.0;
+  return p;
+}
+
+void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nlohmann::json& extra) {
+  namespace fs = std::filesystem;
+  fs::create_directories(c.out);
+  {
+    std::ofstream csv(c.out + "/curve.csv");
+    csv << "env_step,success_rate,mean_return,mean_shaped\n";
+    for (const auto& p : result.curve) {
+      csv << p.env_step << ',' << p.success_rate << ',' << p.mean_return << ',' << p.mean_shaped << '\n';
+    }
+  }
+  nlohmann::json summary = {
+      {"final_eval_success", result.final_eval.success_rate},
+      {"final_eval_mean_return", result.final_eval.mean_return},
+      {"final_eval_mean_shaped", result.final_eval.mean_shaped},
+      {"final_eval_episodes", c.final_eval_episodes},
+      {"steps_per_success", result.success_mean_steps},
+      {"demos", result.demos},
+      {"demo_success", result.demo_success},
+      {"demo_mean_steps", result.demo_mean_steps},
+      {"env_steps", result.env_steps},
+      {"updates", result.updates},
+      {"wall_s", result.wall_s},
+      {"config",
+       {{"task", c.task}, {"reward", c.reward}, {"algo", c.algo}, {"demos", c.demos}, {"seed", c.seed},
+        {"env_steps", c.env_steps}, {"updates_per_step", c.updates_per_step}, {"batch", c.batch},
+        {"n_step", c.n_step}, {"noise", c.noise}, {"pretrain_updates", c.pretrain_updates}, {"beta", c.beta},
+        {"actor_hidden", c.learner.actor_hidden}, {"critic_hidden", c.learner.critic_hidden},
+        {"actor_lr", c.learner.actor_lr}, {"critic_lr", c.learner.critic_lr}, {"gamma", c.learner.gamma},
+        {"lambda1", c.learner.lambda1}, {"lambda2", c.learner.lambda2}, {"lambda3", c.learner.lambda3},
+        {"eps", c.learner.eps}, {"eps_demo", c.learner.eps_demo}, {"target_period", c.learner.target_period},
+        {"tau", c.learner.tau}, {"alpha", c.replay.alpha}, {"replay_capacity", c.replay.capacity}}}};
+  for (const auto& [key, value] : extra.items()) summary[key] = value;
+  std::ofstream(c.out + "/summary.json") << summary.dump(2) << '\n';
+  // The PNG through gnuplot (scripts/setup installs gnuplot-nox).
+  const std::string script = c.out + "/curve.gp";
+  std::ofstream(script) << "set terminal pngcairo size 900,500\nset output '" << c.out << "/curve.png'\n"
+                        << "set datafile separator ','\nset key bottom right noenhanced\n"
+                        << "set xlabel 'environment steps'\nset ylabel 'success rate / shaped reward'\n"
+                        << "set yrange [0:1.05]\nset grid\nset title noenhanced\nset title '" << c.algo << (c.HasDemos() ? "" : " (no demos)")
+                        << " on " << c.task << ", " << c.reward << " reward, seed " << c.seed << "'\n"
+                        << "plot '" << c.out << "/curve.csv' skip 1 using 1:2 with linespoints lw 2 title 'success rate', "
+                        << "'' skip 1 using 1:4 with lines title 'shaped reward at episode end'\n";
+  if (std::system(("gnuplot '" + script + "' 2>/dev/null").c_str()) != 0) {
+    std::fprintf(stderr, "warning: gnuplot failed; no curve.png (scripts/setup installs gnuplot-nox)\n");
+  }
+}
+
+}  // namespace ddpgfd::train

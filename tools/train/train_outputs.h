@@ -1,0 +1,31 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sim/environment.h"
+#include "tools/train/in_process_trainer.h"
+
+namespace ddpgfd::train {
+
+// What both trainers share: evaluation and the run's output files.
+
+// The reward a run trains on, of one step.
+float TrainingReward(const TrainConfig& c, const sim::StepResult& r);
+
+// pi(s) of a raw observation (the policy normalises it itself).
+using ActFn = std::function<void(const std::vector<float>& obs, std::vector<float>& action)>;
+
+// `episodes` episodes of the deterministic policy (no noise) from seeds
+// seed_base, seed_base + 1, ... (disjoint from training). success_steps, when
+// given, gets the mean steps of the successful ones.
+CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& env, int episodes, uint64_t seed_base,
+                    double* success_steps = nullptr);
+
+// curve.csv, summary.json (with `extra`'s keys added) and curve.png (gnuplot) in c.out.
+void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nlohmann::json& extra);
+
+}  // namespace ddpgfd::train
