@@ -15,9 +15,10 @@ struct RateLimiterConfig {
 // Holds the replay ratio U / (I - min_size) (U training samples served, I
 // agent transitions inserted) inside replay_ratio * [1 - tolerance, 1 + tolerance]:
 // inserts wait while the learner is behind, samples wait while the actors are.
-// While the band is narrower than one insert, a slack (half an insert's worth
-// of samples, shrinking as the band widens) keeps the two from ever blocking
-// each other: both wait only if 2 slack < ratio (1 - tol) n - 2 ratio tol E. Pure logic;
+// While the band is narrower than one insert of n, an insert may undershoot
+// the floor by max(0, ratio n - 2 ratio tol E) samples (E = I - min_size), so
+// the two never both wait: that would need this slack + 1 < ratio (1 - tol) n
+// - 2 ratio tol E + 1. The slack is gone once E >= n / (2 tol). Pure logic;
 // the caller does the waiting. Not thread-safe.
 class RateLimiter {
  public:
@@ -37,12 +38,11 @@ class RateLimiter {
   const RateLimiterConfig& config() const { return config_; }
 
  private:
-  double Slack() const;
+  double InsertSlack(int64_t n) const;
 
   RateLimiterConfig config_;
   int64_t inserted_ = 0;
   int64_t samples_ = 0;
-  int64_t largest_insert_ = 1;
 };
 
 }  // namespace ddpgfd::replay

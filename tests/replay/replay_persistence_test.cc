@@ -1,0 +1,165 @@
+// The replay server's pieces that decide what survives and how fast data
+// flows: the rate limiter, the transition log, the priority snapshots.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "replay_server/priority_snapshot.h"
+#include "replay_server/rate_limiter.h"
+#include "replay_server/replay_log.h"
+
+namespace ddpgfd::replay {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(RateLimiter, HoldsTheRatioAgainstAFastInserter) {
+  RateLimiter limiter({/*replay_ratio=*/40.0, /*min_size=*/100, /*tolerance=*/0.1});
+  EXPECT_FALSE(limiter.CanSample());  // under min_size
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<int64_t> episode(5, 30);
+  // An inserter that always inserts when allowed, a sampler that takes one
+  // sample per round: the ratio must settle inside the band, never deadlock.
+  for (int round = 0; round < 400'000; ++round) {
+    const int64_t n = episode(rng);
+    const bool inserted = limiter.CanInsert(n);
+    if (inserted) limiter.Inserted(n);
+    const bool sampled = limiter.CanSample();
+    if (sampled) limiter.Sampled();
+    ASSERT_TRUE(inserted || sampled) << "both held at round " << round;
+  }
+  EXPECT_GT(limiter.inserted(), 5000);
+  EXPECT_NEAR(limiter.ratio(), 40.0, 4.0);
+}
+
+TEST(RateLimiter, HoldsTheSamplerAgainstSlowActors) {
+  RateLimiter limiter({10.0, 50, 0.1});
+  limiter.Inserted(150);  // 100 past min_size: at most ~1100 samples
+  int64_t samples = 0;
+  while (limiter.CanSample() && samples < 100'000) {
+    limiter.Sampled();
+    ++samples;
+  }
+  EXPECT_GE(samples, 1000);
+  EXPECT_LE(samples, 1200);
+  EXPECT_FALSE(limiter.CanSample());
+  EXPECT_TRUE(limiter.CanInsert(20));
+}
+
+TEST(RateLimiter, ZeroRatioNeverHolds) {
+  RateLimiter limiter({0.0, 10, 0.1});
+  limiter.Inserted(10);
+  for (int i = 0; i < 1000; ++i) limiter.Sampled();
+  EXPECT_TRUE(limiter.CanInsert(1'000'000));
+  EXPECT_TRUE(limiter.CanSample());
+}
+
+ddpgfd_msgs::transition_batch_t Batch(int32_t actor, int64_t seq, int n) {
+  ddpgfd_msgs::transition_batch_t b{};
+  b.actor_id = actor;
+  b.seq = seq;
+  b.num_transitions = n;
+  for (int i = 0; i < n; ++i) {
+    ddpgfd_msgs::transition_t t{};
+    t.obs_dim = 2;
+    t.act_dim = 1;
+    t.episode_step = i;
+    t.s = {static_cast<float>(seq), static_cast<float>(i)};
+    t.a = {0.5f};
+    t.s_next = t.s;
+    t.s_n = t.s;
+    t.n = 1;
+    t.gamma_n = 0.9f;
+    b.transitions.push_back(t);
+  }
+  return b;
+}
+
+TEST(ReplayLog, ReopensWithEveryBatchAndCutsATornTail) {
+  const fs::path dir = fs::temp_directory_path() / ("replay-log-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string path = (dir / "transitions.lcmlog").string();
+  {
+    ReplayLog log(path, [](const auto&) { FAIL() << "a new log holds nothing"; });
+    for (int64_t seq = 0; seq < 5; ++seq) ASSERT_TRUE(log.Append(Batch(3, seq, 4)));
+  }
+  // A crash mid-write: half an event at the end.
+  const auto whole = fs::file_size(path);
+  {
+    std::ofstream out(path, std::ios::app | std::ios::binary);
+    const char junk[] = {'\xED', '\xA1', '\xDA', '\x01', 0, 0, 0, 0, 0, 0};
+    out.write(junk, sizeof(junk));
+  }
+  std::vector<int64_t> seqs;
+  {
+    ReplayLog log(path, [&](const ddpgfd_msgs::transition_batch_t& b) {
+      EXPECT_EQ(b.actor_id, 3);
+      EXPECT_EQ(b.num_transitions, 4);
+      EXPECT_EQ(b.transitions[2].s[1], 2.0f);
+      seqs.push_back(b.seq);
+    });
+    EXPECT_EQ(log.restored_batches(), 5);
+    EXPECT_EQ(log.torn_bytes(), 10);
+    EXPECT_EQ(fs::file_size(path), whole);
+    ASSERT_TRUE(log.Append(Batch(3, 5, 1)));
+  }
+  EXPECT_EQ(seqs, (std::vector<int64_t>{0, 1, 2, 3, 4}));
+  int64_t count = 0;
+  ReplayLog again(path, [&](const auto&) { ++count; });
+  EXPECT_EQ(count, 6);
+  fs::remove_all(dir);
+}
+
+TEST(PrioritySnapshot, RoundTripsAndRefusesDamage) {
+  const std::string path = (fs::temp_directory_path() / ("snapshot-" + std::to_string(getpid()))).string();
+  std::vector<PrioritizedReplay::SlotPriority> items{{{0, 1}, 0.25}, {{7, 3}, 12.5}, {{9, 0}, 1e-6}};
+  SavePrioritySnapshot(path, items);
+  const auto back = LoadPrioritySnapshot(path);
+  ASSERT_TRUE(back);
+  ASSERT_EQ(back->size(), 3u);
+  EXPECT_EQ((*back)[1].key.slot, 7);
+  EXPECT_EQ((*back)[1].key.generation, 3);
+  EXPECT_EQ((*back)[1].priority, 12.5);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(30);
+    f.put('\x7F');
+  }
+  EXPECT_THROW(LoadPrioritySnapshot(path), std::runtime_error);
+  fs::resize_file(path, 20);
+  EXPECT_THROW(LoadPrioritySnapshot(path), std::runtime_error);
+  fs::remove(path);
+  EXPECT_FALSE(LoadPrioritySnapshot(path));
+}
+
+TEST(PrioritizedReplaySnapshot, GivesEveryHeldItemItsPriority) {
+  ReplayConfig c;
+  c.obs_dim = 2;
+  c.act_dim = 1;
+  c.capacity = 4;
+  c.demo_capacity = 2;
+  PrioritizedReplay replay(c);
+  Transition t;
+  t.s = t.s_next = t.s_n = {0, 0};
+  t.a = {0};
+  const ReplayKey demo = *replay.AddDemo(t);
+  std::vector<ReplayKey> agent;
+  for (int i = 0; i < 6; ++i) agent.push_back(replay.Add(t));  // wraps: 4 held
+  ASSERT_EQ(replay.UpdatePriority(agent[5], 3.0), PrioritizedReplay::UpdateResult::kApplied);
+  ASSERT_EQ(replay.UpdatePriority(demo, 0.5), PrioritizedReplay::UpdateResult::kApplied);
+  const auto snapshot = replay.PrioritySnapshot();
+  ASSERT_EQ(snapshot.size(), 5u);
+  for (const auto& s : snapshot) {
+    if (s.key == agent[5]) {
+      EXPECT_NEAR(s.priority, 3.0, 1e-9);
+    }
+    if (s.key == demo) {
+      EXPECT_NEAR(s.priority, 0.5, 1e-9);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ddpgfd::replay
