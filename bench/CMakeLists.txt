@@ -20,3 +20,8 @@ target_link_libraries(bench_replay PRIVATE ddpgfd::replay benchmark::benchmark C
 add_executable(bench_sim sim/sim_bench.cc)
 ddpgfd_target_options(bench_sim)
 target_link_libraries(bench_sim PRIVATE ddpgfd::sim benchmark::benchmark CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+add_executable(bench_stack stack/stack_bench.cc)
+ddpgfd_target_options(bench_stack)
+target_link_libraries(bench_stack PRIVATE ddpgfd::bus ddpgfd::learner CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(bench_stack ddpgfd-replay ddpgfd-learner ddpgfd-actor)

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -264,7 +265,16 @@ void ReplayService::IngestLoop() {
       inserts_blocked_ = false;
       if (stop_) return;
     }
-    for (const auto& t : transitions) replay_->Add(t);
+    for (const auto& t : transitions) {
+      const ReplayKey key = replay_->Add(t);
+      const auto i = static_cast<size_t>(key.slot);
+      if (sent_utime_.size() <= i) {
+        sent_utime_.resize(i + 1, 0);
+        sampled_once_.resize(i + 1, 1);
+      }
+      sent_utime_[i] = batch.utime;
+      sampled_once_[i] = 0;
+    }
     // Logged (refused ones too, for their seq) before the acknowledgement.
     if (log_ && !log_->Append(batch)) {
       spdlog::error("cannot append to the transition log; batch {} of actor {} is not acknowledged", batch.seq,
@@ -305,6 +315,18 @@ void ReplayService::SampleLoop() {
       const bool ok = replay_->Sample(request.batch_size, request.beta, rng, sample, request.demos_only);
       response.status = ok ? msgs::sample_response_t::STATUS_OK : msgs::sample_response_t::STATUS_NOT_ENOUGH_DATA;
       if (ok && !request.demos_only) limiter_.Sampled();
+      if (ok) {
+        const int64_t now = NowUtime();
+        for (const auto& key : sample.keys) {
+          const auto i = static_cast<size_t>(key.slot);
+          if (i < sampled_once_.size() && !sampled_once_[i]) {
+            sampled_once_[i] = 1;
+            if (first_sample_latency_ms_.size() < 100'000) {
+              first_sample_latency_ms_.push_back(static_cast<float>(now - sent_utime_[i]) * 1e-3f);
+            }
+          }
+        }
+      }
     }
     pending_requests_.pop_front();
     wake_.notify_all();  // inserts may go on
@@ -382,6 +404,13 @@ void ReplayService::StatsLoop() {
       s.inserts_blocked = inserts_blocked_;
       s.samples_blocked = samples_blocked_;
       s.max_priority = static_cast<float>(replay_->max_priority());
+      s.first_sample_latency_ms = -1.0f;
+      if (!first_sample_latency_ms_.empty()) {
+        auto mid = first_sample_latency_ms_.begin() + static_cast<std::ptrdiff_t>(first_sample_latency_ms_.size() / 2);
+        std::nth_element(first_sample_latency_ms_.begin(), mid, first_sample_latency_ms_.end());
+        s.first_sample_latency_ms = *mid;
+        first_sample_latency_ms_.clear();
+      }
       lock.unlock();
       stats_pub_->Publish(s);
       ReAckAll();

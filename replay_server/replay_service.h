@@ -106,6 +106,11 @@ class ReplayService {
   std::map<int32_t, int64_t> next_seq_;  // per actor
   ReplayServiceCounters counters_;
   bool inserts_blocked_ = false, samples_blocked_ = false;
+  // Per agent slot: when its batch was sent (actor's utime), and whether it
+  // has been sampled since; latencies of first samplings in this interval.
+  std::vector<int64_t> sent_utime_;
+  std::vector<uint8_t> sampled_once_;
+  std::vector<float> first_sample_latency_ms_;
 
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::transition_ack_t>> ack_pub_;       // ingest thread
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::sample_response_t>> response_pub_; // sample thread

@@ -37,6 +37,7 @@ ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
 ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.cc DEPS ddpgfd::replay)
 ddpgfd_add_test(replay_persistence_test SOURCES replay/replay_persistence_test.cc DEPS ddpgfd::replay_service)
 ddpgfd_add_test(nstep_test SOURCES actor/nstep_test.cc DEPS ddpgfd::actor)
+ddpgfd_add_test(policy_weights_test SOURCES actor/policy_weights_test.cc DEPS ddpgfd::actor)
 ddpgfd_add_test(ddpgfd_update_test SOURCES learner/ddpgfd_update_test.cc DEPS ddpgfd::learner)
 ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::train TIMEOUT 300 LABELS learning)
 

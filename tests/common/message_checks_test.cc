@@ -150,7 +150,7 @@ TEST(MessageList, FingerprintsNameTheirTypes) {
   EXPECT_EQ(TypeNameForFingerprint(ddpgfd_msgs::robot_state_t::getHash()), "ddpgfd_msgs.robot_state_t");
   EXPECT_EQ(TypeNameForFingerprint(0x1234), "");
   EXPECT_STREQ(FullTypeName<ddpgfd_msgs::transition_t>(), "ddpgfd_msgs.transition_t");
-  EXPECT_EQ(std::tuple_size_v<AllMessageTypes>, 14u);
+  EXPECT_EQ(std::tuple_size_v<AllMessageTypes>, 15u);
 }
 
 }  // namespace

@@ -65,7 +65,7 @@ TEST(Mirror, RepublishesDdsOnLcmAtABoundedRateAndKeepsTheNewest) {
 TEST(Mirror, DefaultsToEveryDdsChannelAndRejectsLcmOnes) {
   Bus bus{BusConfig{}};
   Mirror all(bus, MirrorConfig{});
-  EXPECT_EQ(all.channels().size(), 6u);  // TRANSITIONS ... POLICY_WEIGHTS, BENCH_DDS
+  EXPECT_EQ(all.channels().size(), 7u);  // TRANSITIONS, TRANSITION_ACK ... POLICY_WEIGHTS, BENCH_DDS
   MirrorConfig bad;
   bad.channels = {"ROBOT_STATE"};
   EXPECT_THROW(Mirror(bus, bad), StartupError);

@@ -90,6 +90,9 @@ int DdsWeights(int32_t values, int64_t version) {
   w.version = version;
   w.obs_dim = 42;
   w.act_dim = 7;
+  w.obs_mean.assign(42, 0.0f);
+  w.obs_inv_std.assign(42, 1.0f);
+  w.obs_clip = 5.0f;
   w.num_layers = 1;
   w.layer_inputs = {42};
   w.layer_outputs = {7};

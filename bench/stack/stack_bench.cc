@@ -1,0 +1,203 @@
+// bench/run stack: the distributed stack as processes on this host.
+//  1. Learner updates/s inside the stack (replay + learner + 2 peg actors, no
+//     rate limit, so the learner never waits for data) against the same
+//     learner's work in one process (sample, update, priorities, same sizes).
+//  2. Replay ingest (agent transitions stored per second) with 1, 4 and 16
+//     slot actors and no learner.
+//  3. Sampled items per second, and the median time from an actor sending a
+//     transition to its first sampling (REPLAY_STATS).
+// The last line of stdout is one JSON object.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "common/bus/bus.h"
+#include "common/process/child_process.h"
+#include "common/time.h"
+#include "learner/ddpgfd_update.h"
+#include "replay_server/prioritized_replay.h"
+
+using namespace ddpgfd;
+namespace fs = std::filesystem;
+namespace msgs = ::ddpgfd_msgs;
+
+namespace {
+
+struct Watch {
+  std::mutex mutex;
+  std::vector<msgs::learner_stats_t> learner;
+  std::vector<msgs::replay_stats_t> replay;
+};
+
+void StopAll(std::vector<std::unique_ptr<ChildProcess>>& children) {
+  for (auto& c : children) c->Signal(SIGTERM);
+  for (auto& c : children) {
+    if (!c->Wait(30000)) c->Signal(SIGKILL);
+  }
+  children.clear();
+}
+
+// The in-process trainer's learner loop on the same sizes: sample, update, priorities.
+double InProcessUpdatesPerSecond(int obs, int act, int batch, double seconds) {
+  learner::DdpgfdConfig c;
+  c.obs_dim = obs;
+  c.act_dim = act;
+  learner::DdpgfdLearner learner(c);
+  replay::ReplayConfig rc;
+  rc.obs_dim = obs;
+  rc.act_dim = act;
+  rc.capacity = 100'000;
+  rc.demo_capacity = 1;
+  replay::PrioritizedReplay replay(rc);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<float> g;
+  for (int i = 0; i < 20'000; ++i) {
+    replay::Transition t;
+    for (auto* v : {&t.s, &t.s_next, &t.s_n}) {
+      v->resize(static_cast<size_t>(obs));
+      for (auto& x : *v) x = g(rng);
+    }
+    t.a.resize(static_cast<size_t>(act));
+    for (auto& x : t.a) x = std::clamp(g(rng), -1.0f, 1.0f);
+    t.gamma_n = 0.9f;
+    replay.Add(t);
+  }
+  replay::ReplaySample sample;
+  std::vector<double> priorities;
+  const int64_t end = MonotonicNs() + static_cast<int64_t>(seconds * 1e9);
+  const int64_t start = MonotonicNs();
+  int64_t updates = 0;
+  while (MonotonicNs() < end) {
+    replay.Sample(batch, 1.0, rng, sample);
+    learner.Update(sample.batch, &priorities);
+    for (size_t i = 0; i < sample.keys.size(); ++i) replay.UpdatePriority(sample.keys[i], priorities[i]);
+    ++updates;
+  }
+  return static_cast<double>(updates) / (static_cast<double>(MonotonicNs() - start) * 1e-9);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench/run stack: learner updates/s in the stack vs in one process; replay ingest with 1/4/16 actors"};
+  std::string bin = "build";
+  double seconds = 20.0;
+  std::vector<int> actor_counts{1, 4, 16};
+  app.add_option("--bin", bin, "build tree with the ddpgfd-* programs")->capture_default_str();
+  app.add_option("--seconds", seconds, "measuring window per phase")->capture_default_str();
+  app.add_option("--actors", actor_counts, "actor counts of the ingest phase")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  const fs::path dir = fs::temp_directory_path() / ("ddpgfd-bench-stack-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string replay_bin = bin + "/replay_server/ddpgfd-replay", learner_bin = bin + "/learner/ddpgfd-learner",
+                    actor_bin = bin + "/actor/ddpgfd-actor";
+  bus::Bus bus{bus::BusConfig{}};
+  Watch watch;
+  auto ls = bus.Subscribe<msgs::learner_stats_t>(bus::kLearnerStats, [&](const auto& s) {
+    std::lock_guard lock(watch.mutex);
+    watch.learner.push_back(s);
+  });
+  auto rs = bus.Subscribe<msgs::replay_stats_t>(bus::kReplayStats, [&](const auto& s) {
+    std::lock_guard lock(watch.mutex);
+    watch.replay.push_back(s);
+  });
+  auto window = [&](double warmup) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(warmup));
+    std::lock_guard lock(watch.mutex);
+    watch.learner.clear();
+    watch.replay.clear();
+  };
+  nlohmann::json result = {{"benchmark", "stack"}, {"seconds", seconds}};
+
+  // 1. The learner inside the stack, on peg sizes (obs 38, act 7), 64x64, batch 64.
+  constexpr int kObs = 38, kAct = 7, kBatch = 64;
+  {
+    std::vector<std::unique_ptr<ChildProcess>> procs;
+    procs.push_back(std::make_unique<ChildProcess>(
+        std::vector<std::string>{replay_bin, "--obs_dim", std::to_string(kObs), "--act_dim", std::to_string(kAct),
+                                 "--rate_limiter.replay_ratio", "0", "--rate_limiter.min_size", "1000", "--log_level", "warn"},
+        (dir / "replay.log").string()));
+    procs.push_back(std::make_unique<ChildProcess>(
+        std::vector<std::string>{learner_bin, "--task", "peg", "--pretrain_updates", "0", "--batch", std::to_string(kBatch),
+                                 "--log_level", "warn"},
+        (dir / "learner.log").string()));
+    for (int i = 0; i < 2; ++i) {
+      procs.push_back(std::make_unique<ChildProcess>(
+          std::vector<std::string>{actor_bin, "--task", "peg", "--actor_id", std::to_string(i), "--log_level", "warn"},
+          (dir / ("actor-" + std::to_string(i) + ".log")).string()));
+    }
+    window(10.0);
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    std::vector<msgs::learner_stats_t> l;
+    std::vector<msgs::replay_stats_t> r;
+    {
+      std::lock_guard lock(watch.mutex);
+      l = watch.learner;
+      r = watch.replay;
+    }
+    StopAll(procs);
+    double stack_ups = 0, latency = -1;
+    if (l.size() >= 2) {
+      stack_ups = static_cast<double>(l.back().learner_step - l.front().learner_step) /
+                  (static_cast<double>(l.back().utime - l.front().utime) * 1e-6);
+    }
+    std::vector<float> lat;
+    for (const auto& s : r) {
+      if (s.first_sample_latency_ms >= 0) lat.push_back(s.first_sample_latency_ms);
+    }
+    if (!lat.empty()) {
+      std::nth_element(lat.begin(), lat.begin() + static_cast<std::ptrdiff_t>(lat.size() / 2), lat.end());
+      latency = lat[lat.size() / 2];
+    }
+    const double inprocess_ups = InProcessUpdatesPerSecond(kObs, kAct, kBatch, std::min(seconds, 10.0));
+    result["stack_updates_per_s"] = stack_ups;
+    result["inprocess_updates_per_s"] = inprocess_ups;
+    result["stack_vs_inprocess"] = inprocess_ups > 0 ? stack_ups / inprocess_ups : 0.0;
+    result["sampled_items_per_s"] = stack_ups * kBatch;
+    result["first_sample_latency_ms_p50"] = latency;
+    std::fprintf(stderr, "learner: %.0f updates/s in the stack, %.0f in one process (%.2f); first sampling %.1f ms after sending\n",
+                 stack_ups, inprocess_ups, result["stack_vs_inprocess"].get<double>(), latency);
+  }
+
+  // 2. Ingest: slot actors, no learner, no rate limit.
+  for (int n : actor_counts) {
+    std::vector<std::unique_ptr<ChildProcess>> procs;
+    procs.push_back(std::make_unique<ChildProcess>(
+        std::vector<std::string>{replay_bin, "--obs_dim", "2", "--act_dim", "2", "--rate_limiter.replay_ratio", "0",
+                                 "--log_level", "warn"},
+        (dir / "replay-ingest.log").string()));
+    for (int i = 0; i < n; ++i) {
+      procs.push_back(std::make_unique<ChildProcess>(
+          std::vector<std::string>{actor_bin, "--task", "slot", "--actor_id", std::to_string(i), "--initial_weights", "true",
+                                   "--max_unacked", "32", "--log_level", "warn"},
+          (dir / "actor-ingest.log").string()));
+    }
+    window(5.0);
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds / 2));
+    std::vector<msgs::replay_stats_t> r;
+    {
+      std::lock_guard lock(watch.mutex);
+      r = watch.replay;
+    }
+    StopAll(procs);
+    double rate = 0;
+    if (r.size() >= 2) {
+      rate = static_cast<double>(r.back().inserted_total - r.front().inserted_total) /
+             (static_cast<double>(r.back().utime - r.front().utime) * 1e-6);
+    }
+    result["ingest_transitions_per_s_" + std::to_string(n)] = rate;
+    std::fprintf(stderr, "ingest with %d actor(s): %.0f transitions/s\n", n, rate);
+  }
+  fs::remove_all(dir);
+  std::printf("%s\n", result.dump().c_str());
+  return 0;
+}
