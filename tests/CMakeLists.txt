@@ -32,6 +32,10 @@ foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinToleranc
   set_tests_properties(stack_test.${case} PROPERTIES TIMEOUT 420 LABELS "integration;netns")
 endforeach()
 
+# Two hosts: namespaces joined by a veth pair (the script builds and removes them).
+add_test(NAME two_host_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/two_host_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(two_host_test PROPERTIES TIMEOUT 400 LABELS "integration;netns")
+
 # Learning core.
 ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
 ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.cc DEPS ddpgfd::replay)
