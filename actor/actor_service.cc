@@ -210,6 +210,9 @@ void ActorService::Run() {
         }
         while (!stop_ && eval_done >= config_.eval_episodes && policy_->version == eval_version) {
           wake_.wait_for(lock, std::chrono::milliseconds(100));
+          lock.unlock();
+          maybe_stats(true);
+          lock.lock();
         }
         if (policy_->version != eval_version) {
           eval_version = policy_->version;

@@ -23,5 +23,5 @@ target_link_libraries(bench_sim PRIVATE ddpgfd::sim benchmark::benchmark CLI11::
 
 add_executable(bench_stack stack/stack_bench.cc)
 ddpgfd_target_options(bench_stack)
-target_link_libraries(bench_stack PRIVATE ddpgfd::bus ddpgfd::learner CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(bench_stack PRIVATE ddpgfd::bus ddpgfd::learner ddpgfd::sim CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(bench_stack ddpgfd-replay ddpgfd-learner ddpgfd-actor)

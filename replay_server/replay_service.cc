@@ -205,29 +205,25 @@ void ReplayService::OnPriorities(const msgs::priority_update_t& update) {
   counters_.priority_updates++;
 }
 
-void ReplayService::Ack(int32_t actor_id) {
+msgs::transition_ack_t ReplayService::MakeAck(int32_t actor_id) {
   msgs::transition_ack_t ack{};
   ack.utime = NowUtime();
   ack.seq = ack_seq_++;
   ack.actor_id = actor_id;
   ack.acked_seq = next_seq_[actor_id] - 1;
   ack.server_id = server_id_;
-  if (Status s = ack_pub_->Publish(ack); !s.ok()) spdlog::warn("ack to actor {}: {}", actor_id, s.message());
+  return ack;
+}
+
+void ReplayService::PublishAck(const msgs::transition_ack_t& ack) {
+  if (Status s = ack_pub_->Publish(ack); !s.ok()) spdlog::warn("ack to actor {}: {}", ack.actor_id, s.message());
 }
 
 void ReplayService::ReAckAll() {
   std::vector<msgs::transition_ack_t> acks;
   {
     std::lock_guard lock(mutex_);
-    for (const auto& [actor_id, next] : next_seq_) {
-      msgs::transition_ack_t ack{};
-      ack.utime = NowUtime();
-      ack.seq = ack_seq_++;
-      ack.actor_id = actor_id;
-      ack.acked_seq = next - 1;
-      ack.server_id = server_id_;
-      acks.push_back(ack);
-    }
+    for (const auto& entry : next_seq_) acks.push_back(MakeAck(entry.first));
   }
   for (const auto& ack : acks) reack_pub_->Publish(ack);
 }
@@ -235,6 +231,7 @@ void ReplayService::ReAckAll() {
 void ReplayService::IngestLoop() {
   std::unique_lock lock(mutex_);
   std::vector<Transition> transitions;
+  std::vector<ReplayKey> keys;
   while (true) {
     wake_.wait(lock, [&] { return stop_ || !pending_batches_.empty(); });
     if (stop_) return;
@@ -246,27 +243,38 @@ void ReplayService::IngestLoop() {
     const int64_t expected = next_seq_[batch.actor_id];
     if (batch.seq < expected) {
       counters_.duplicate_batches++;
-      Ack(batch.actor_id);
+      const msgs::transition_ack_t ack = MakeAck(batch.actor_id);
+      lock.unlock();
+      PublishAck(ack);
+      lock.lock();
       continue;
     }
     if (batch.seq > expected) {
       counters_.out_of_order_batches++;
       continue;
     }
+    // The work on the batch runs unlocked, so sampling never waits for it.
+    lock.unlock();
     const std::string why = Convert(batch, &transitions);
     if (!why.empty()) {
-      counters_.rejected_batches++;
       spdlog::warn("actor {} batch {}: {}; dropped", batch.actor_id, batch.seq, why);
       transitions.clear();
-    } else if (!batch.never_wait) {
+    }
+    lock.lock();
+    if (why.empty() && !batch.never_wait) {
       const auto n = static_cast<int64_t>(transitions.size());
       inserts_blocked_ = !limiter_.CanInsert(n);
       wake_.wait(lock, [&] { return stop_ || limiter_.CanInsert(n); });
       inserts_blocked_ = false;
       if (stop_) return;
     }
-    for (const auto& t : transitions) {
-      const ReplayKey key = replay_->Add(t);
+    lock.unlock();
+    keys.clear();
+    for (const auto& t : transitions) keys.push_back(replay_->Add(t));
+    // Logged (refused ones too, for their seq) before the acknowledgement.
+    const bool logged = !log_ || log_->Append(batch);
+    lock.lock();
+    for (const ReplayKey& key : keys) {
       const auto i = static_cast<size_t>(key.slot);
       if (sent_utime_.size() <= i) {
         sent_utime_.resize(i + 1, 0);
@@ -275,20 +283,24 @@ void ReplayService::IngestLoop() {
       sent_utime_[i] = batch.utime;
       sampled_once_[i] = 0;
     }
-    // Logged (refused ones too, for their seq) before the acknowledgement.
-    if (log_ && !log_->Append(batch)) {
+    limiter_.Inserted(static_cast<int64_t>(transitions.size()));
+    if (!logged) {
       spdlog::error("cannot append to the transition log; batch {} of actor {} is not acknowledged", batch.seq,
                     batch.actor_id);
       continue;
     }
-    limiter_.Inserted(static_cast<int64_t>(transitions.size()));
     if (why.empty()) {
       counters_.batches_stored++;
       counters_.transitions_stored += static_cast<int64_t>(transitions.size());
+    } else {
+      counters_.rejected_batches++;
     }
     next_seq_[batch.actor_id] = batch.seq + 1;
-    Ack(batch.actor_id);
+    const msgs::transition_ack_t ack = MakeAck(batch.actor_id);
     wake_.notify_all();  // the sampler may go on
+    lock.unlock();
+    PublishAck(ack);
+    lock.lock();
   }
 }
 
@@ -312,7 +324,9 @@ void ReplayService::SampleLoop() {
         samples_blocked_ = false;
         if (stop_) return;
       }
+      lock.unlock();
       const bool ok = replay_->Sample(request.batch_size, request.beta, rng, sample, request.demos_only);
+      lock.lock();
       response.status = ok ? msgs::sample_response_t::STATUS_OK : msgs::sample_response_t::STATUS_NOT_ENOUGH_DATA;
       if (ok && !request.demos_only) limiter_.Sampled();
       if (ok) {

@@ -85,7 +85,10 @@ class ReplayService {
   void StatsLoop();
   // Validates and converts; "" or the reason it is refused.
   std::string Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const;
-  void Ack(int32_t actor_id);
+  // The acknowledgement of everything stored from `actor_id` (under mutex_);
+  // published outside it.
+  ddpgfd_msgs::transition_ack_t MakeAck(int32_t actor_id);
+  void PublishAck(const ddpgfd_msgs::transition_ack_t& ack);
   // Every known actor's acknowledgement again (stats thread), so actors learn
   // of a restarted server (a new server_id) and resend what it lacks.
   void ReAckAll();

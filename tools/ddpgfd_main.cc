@@ -3,6 +3,8 @@
 // `ddpgfd demos ...` records demonstrations into a log.
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 
 #include "common/error.h"
@@ -73,7 +75,22 @@ int main(int argc, char** argv) {
     spdlog::info("effective config:\n{}", registry.Dump());
     distributed.evaluator = !no_evaluator;
     const auto print = [](const std::string& line) { spdlog::info("{}", line); };
-    const auto result = use_distributed ? train::TrainDistributed(config, distributed, print) : train::Train(config, print);
+    // The stack reports every second: one line rewritten in place on a
+    // terminal, a logged line every 10 s otherwise.
+    int64_t reports = 0;
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    const auto live = [&](const std::string& line) {
+      if (tty) {
+        std::fprintf(stderr, "\r%s\033[K", line.c_str());
+        std::fflush(stderr);
+      } else if (reports % 10 == 0) {
+        print(line);
+      }
+      ++reports;
+    };
+    const auto result =
+        use_distributed ? train::TrainDistributed(config, distributed, live) : train::Train(config, print);
+    if (use_distributed && tty) std::fprintf(stderr, "\n");
     std::printf("final evaluation: %.1f%% success over %d episodes (mean return %.2f), %ld updates in %.1f s\n",
                 100.0 * result.final_eval.success_rate, config.final_eval_episodes, result.final_eval.mean_return,
                 static_cast<long>(result.updates), result.wall_s);

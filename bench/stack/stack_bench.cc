@@ -1,9 +1,10 @@
 // bench/run stack: the distributed stack as processes on this host.
-//  1. Learner updates/s inside the stack (replay + learner + 2 peg actors, no
-//     rate limit, so the learner never waits for data) against the same
-//     learner's work in one process (sample, update, priorities, same sizes).
-//  2. Replay ingest (agent transitions stored per second) with 1, 4 and 16
-//     slot actors and no learner.
+//  1. Learner updates/s inside the stack (replay + learner + a peg actor at
+//     the paper's 40 updates per env step: the actor waits for the learner, as
+//     sim actors do) against the same learner's work in one process (sample,
+//     update, priorities, same sizes).
+//  2. Replay ingest (agent transitions stored per second) and sampled items
+//     per second with 1, 4 and 16 slot actors and a learner, no rate limit.
 //  3. Sampled items per second, and the median time from an actor sending a
 //     transition to its first sampling (REPLAY_STATS).
 // The last line of stdout is one JSON object.
@@ -25,6 +26,7 @@
 #include "common/time.h"
 #include "learner/ddpgfd_update.h"
 #include "replay_server/prioritized_replay.h"
+#include "sim/insertion_env.h"
 
 using namespace ddpgfd;
 namespace fs = std::filesystem;
@@ -118,19 +120,19 @@ int main(int argc, char** argv) {
   };
   nlohmann::json result = {{"benchmark", "stack"}, {"seconds", seconds}};
 
-  // 1. The learner inside the stack, on peg sizes (obs 38, act 7), 64x64, batch 64.
-  constexpr int kObs = 38, kAct = 7, kBatch = 64;
+  // 1. The learner inside the stack, on peg sizes, 64x64, batch 64.
+  constexpr int kObs = sim::InsertionEnv::kObsDim, kAct = sim::InsertionEnv::kArmDofs, kBatch = 64;
   {
     std::vector<std::unique_ptr<ChildProcess>> procs;
     procs.push_back(std::make_unique<ChildProcess>(
         std::vector<std::string>{replay_bin, "--obs_dim", std::to_string(kObs), "--act_dim", std::to_string(kAct),
-                                 "--rate_limiter.replay_ratio", "0", "--rate_limiter.min_size", "1000", "--log_level", "warn"},
+                                 "--rate_limiter.replay_ratio", "40", "--rate_limiter.min_size", "1000", "--log_level", "warn"},
         (dir / "replay.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
         std::vector<std::string>{learner_bin, "--task", "peg", "--pretrain_updates", "0", "--batch", std::to_string(kBatch),
                                  "--log_level", "warn"},
         (dir / "learner.log").string()));
-    for (int i = 0; i < 2; ++i) {
+    for (int i = 0; i < 1; ++i) {
       procs.push_back(std::make_unique<ChildProcess>(
           std::vector<std::string>{actor_bin, "--task", "peg", "--actor_id", std::to_string(i), "--log_level", "warn"},
           (dir / ("actor-" + std::to_string(i) + ".log")).string()));
@@ -168,20 +170,23 @@ int main(int argc, char** argv) {
                  stack_ups, inprocess_ups, result["stack_vs_inprocess"].get<double>(), latency);
   }
 
-  // 2. Ingest: slot actors, no learner, no rate limit.
+  // 2. Ingest and sampling with 1, 4 and 16 slot actors, a learner, no rate limit.
   for (int n : actor_counts) {
     std::vector<std::unique_ptr<ChildProcess>> procs;
     procs.push_back(std::make_unique<ChildProcess>(
         std::vector<std::string>{replay_bin, "--obs_dim", "2", "--act_dim", "2", "--rate_limiter.replay_ratio", "0",
-                                 "--log_level", "warn"},
+                                 "--rate_limiter.min_size", "1000", "--log_level", "warn"},
         (dir / "replay-ingest.log").string()));
+    procs.push_back(std::make_unique<ChildProcess>(
+        std::vector<std::string>{learner_bin, "--task", "slot", "--pretrain_updates", "0", "--log_level", "warn"},
+        (dir / "learner-ingest.log").string()));
     for (int i = 0; i < n; ++i) {
       procs.push_back(std::make_unique<ChildProcess>(
-          std::vector<std::string>{actor_bin, "--task", "slot", "--actor_id", std::to_string(i), "--initial_weights", "true",
-                                   "--max_unacked", "32", "--log_level", "warn"},
+          std::vector<std::string>{actor_bin, "--task", "slot", "--actor_id", std::to_string(i), "--max_unacked", "32",
+                                   "--log_level", "warn"},
           (dir / "actor-ingest.log").string()));
     }
-    window(5.0);
+    window(8.0);
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds / 2));
     std::vector<msgs::replay_stats_t> r;
     {
@@ -189,13 +194,15 @@ int main(int argc, char** argv) {
       r = watch.replay;
     }
     StopAll(procs);
-    double rate = 0;
+    double ingest = 0, sampled = 0;
     if (r.size() >= 2) {
-      rate = static_cast<double>(r.back().inserted_total - r.front().inserted_total) /
-             (static_cast<double>(r.back().utime - r.front().utime) * 1e-6);
+      const double dt = static_cast<double>(r.back().utime - r.front().utime) * 1e-6;
+      ingest = static_cast<double>(r.back().inserted_total - r.front().inserted_total) / dt;
+      sampled = static_cast<double>(r.back().sampled_total - r.front().sampled_total) / dt;
     }
-    result["ingest_transitions_per_s_" + std::to_string(n)] = rate;
-    std::fprintf(stderr, "ingest with %d actor(s): %.0f transitions/s\n", n, rate);
+    result["ingest_transitions_per_s_" + std::to_string(n)] = ingest;
+    result["sampled_items_per_s_" + std::to_string(n)] = sampled;
+    std::fprintf(stderr, "%2d actor(s): %.0f transitions/s stored, %.0f items/s sampled\n", n, ingest, sampled);
   }
   fs::remove_all(dir);
   std::printf("%s\n", result.dump().c_str());

@@ -16,6 +16,7 @@ class ChildProcess {
  public:
   explicit ChildProcess(const std::vector<std::string>& argv);  // throws std::runtime_error
   // Its stdout and stderr appended to `output_file` instead (ReadLine sees EOF).
+  // Either way the child gets SIGTERM if the thread that started it dies.
   ChildProcess(const std::vector<std::string>& argv, const std::string& output_file);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
