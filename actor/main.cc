@@ -1,9 +1,6 @@
 // ddpgfd-actor: one simulated environment acting for the learner (or an evaluator).
 #include <spdlog/spdlog.h>
 
-#include <atomic>
-#include <thread>
-
 #include "actor/actor_service.h"
 #include "common/bus/bus.h"
 #include "common/error.h"
@@ -30,15 +27,7 @@ int main(int argc, char** argv) {
     spdlog::info("effective config:\n{}", registry.Dump());
     bus::Bus bus(bus_config);
     actor::ActorService service(bus, config);
-    std::atomic<bool> done{false};
-    std::thread watcher([&] {
-      while (!done && !TerminationSignalWithin(200)) {
-      }
-      service.Stop();
-    });
-    service.Run();
-    done = true;
-    watcher.join();
+    RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
     spdlog::info("stopped after {} env steps, {} batches, weights version {}", service.env_steps(),
                  service.batches_sent(), service.policy_version());
   } catch (const StartupError& e) {

@@ -1,8 +1,6 @@
 // ddpgfd-learner: the DDPGfD learner as a process.
 #include <spdlog/spdlog.h>
 
-#include <thread>
-
 #include "common/bus/bus.h"
 #include "common/error.h"
 #include "common/logging.h"
@@ -57,17 +55,8 @@ int main(int argc, char** argv) {
     auto normalizer = learner::ObservationNormalizer::FromSamples(sim::RandomActionObservations(*env));
     bus::Bus bus(bus_config);
     learner::LearnerService service(bus, config, learner_config, std::move(normalizer));
-    std::thread run([&] { service.Run(); });
     // Stops on a signal, or when Run ends by itself (max_updates).
-    std::atomic<bool> done{false};
-    std::thread watcher([&] {
-      while (!done && !TerminationSignalWithin(200)) {
-      }
-      service.Stop();
-    });
-    run.join();
-    done = true;
-    watcher.join();
+    RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
     spdlog::info("stopped at update {}, weights version {}", service.updates(), service.policy_version());
   } catch (const StartupError& e) {
     spdlog::critical("{}", e.what());

@@ -3,7 +3,9 @@
 #include <pthread.h>
 
 #include <csignal>
+#include <atomic>
 #include <ctime>
+#include <thread>
 
 namespace ddpgfd {
 
@@ -36,6 +38,18 @@ bool TerminationSignalWithin(int64_t timeout_ms) {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   timespec timeout{static_cast<time_t>(timeout_ms / 1000), static_cast<long>((timeout_ms % 1000) * 1'000'000)};
   return sigtimedwait(&set, nullptr, &timeout) > 0;
+}
+
+void RunUntilTerminationSignal(const std::function<void()>& run, const std::function<void()>& stop) {
+  std::atomic<bool> done{false};
+  std::thread watcher([&] {
+    while (!done && !TerminationSignalWithin(200)) {
+    }
+    stop();
+  });
+  run();
+  done = true;
+  watcher.join();
 }
 
 }  // namespace ddpgfd

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 namespace ddpgfd {
 
@@ -15,5 +16,10 @@ void WaitForTerminationSignal();
 
 // Like WaitForTerminationSignal, for at most timeout_ms: true when one came.
 bool TerminationSignalWithin(int64_t timeout_ms);
+
+// Runs `run` on this thread; SIGINT or SIGTERM calls `stop` (from a watcher
+// thread), after which `run` must return. Returns when `run` does, whether it
+// was stopped or ended by itself.
+void RunUntilTerminationSignal(const std::function<void()>& run, const std::function<void()>& stop);
 
 }  // namespace ddpgfd
