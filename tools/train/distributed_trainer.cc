@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <deque>
@@ -62,6 +63,11 @@ struct StackView {
     return total;
   }
 };
+
+// Ctrl-C or SIGTERM on the launcher: stop the stack cleanly and still write
+// the outputs (the children, in the same process group, may get it too).
+std::atomic<bool> g_interrupted{false};
+void OnInterrupt(int) { g_interrupted = true; }
 
 void StopChild(ChildProcess& child, const std::string& name, int64_t timeout_ms) {
   child.Signal(SIGTERM);
@@ -202,9 +208,16 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     result.curve.push_back(p);
   };
   std::string failure;
-  while (true) {
+  struct sigaction on_interrupt{};
+  on_interrupt.sa_handler = OnInterrupt;
+  sigemptyset(&on_interrupt.sa_mask);
+  struct sigaction old_int{}, old_term{};
+  sigaction(SIGINT, &on_interrupt, &old_int);
+  sigaction(SIGTERM, &on_interrupt, &old_term);
+  while (!g_interrupted) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
     for (auto* child : {replay.get(), learner.get()}) {
+      if (g_interrupted) break;  // they may be stopping on the terminal's Ctrl-C
       if (auto status = child->Wait(0)) failure = (child == replay.get() ? "ddpgfd-replay" : "ddpgfd-learner") +
                                                   std::string(" exited with status ") + std::to_string(*status);
     }
@@ -232,6 +245,9 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     }
     if (steps >= c.env_steps) break;
   }
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  if (g_interrupted && progress) progress("interrupted: stopping the stack");
   // Clean stop: actors first (their last batches get acknowledged), then the
   // learner (final checkpoint and policy), then the replay server.
   for (auto& a : actors) a->Signal(SIGTERM);
@@ -245,7 +261,12 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   if (!failure.empty()) throw StartupError("--distributed: " + failure + " (see " + logs + ")");
 
   // Final evaluation of the learner's policy, as the in-process trainer does.
-  const auto loaded = nn::LoadNetworks(c.out + "/policy.nn");
+  std::vector<nn::LoadedNetwork> loaded;
+  try {
+    loaded = nn::LoadNetworks(c.out + "/policy.nn");
+  } catch (const std::exception& e) {
+    throw StartupError(std::string("--distributed: the learner left no policy (") + e.what() + "); see " + logs);
+  }
   actor::Policy policy;
   for (const auto& n : loaded) {
     if (n.name == "normalizer") policy.normalizer = learner::ObservationNormalizer::FromNetwork(n.network);

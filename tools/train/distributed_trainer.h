@@ -20,7 +20,8 @@ struct DistributedOptions {
 // config.env_steps steps; then a clean stop (SIGTERM) and the same outputs
 // as Train(): curve.csv (from the evaluator's episodes), summary.json,
 // policy.nn (the learner's), curve.png, plus checkpoints/, replay/ (the
-// transition log) and logs/ (each process's output). `progress` gets one
+// transition log) and logs/ (each process's output); SIGINT or SIGTERM stops
+// the stack early and still writes them. `progress` gets one
 // line per second.
 TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions& options,
                              const std::function<void(const std::string&)>& progress = {});
