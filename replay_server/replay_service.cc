@@ -96,7 +96,9 @@ ReplayService::~ReplayService() {
     std::lock_guard lock(mutex_);
     stop_ = true;
   }
-  wake_.notify_all();
+  ingest_wake_.notify_all();
+  sample_wake_.notify_all();
+  stats_wake_.notify_all();
   for (auto* t : {&ingest_thread_, &sample_thread_, &stats_thread_}) {
     if (t->joinable()) t->join();
   }
@@ -175,7 +177,7 @@ void ReplayService::OnBatch(const msgs::transition_batch_t& batch) {
     std::lock_guard lock(mutex_);
     pending_batches_.push_back(batch);
   }
-  wake_.notify_all();
+  ingest_wake_.notify_one();
 }
 
 void ReplayService::OnRequest(const msgs::sample_request_t& request) {
@@ -188,7 +190,7 @@ void ReplayService::OnRequest(const msgs::sample_request_t& request) {
     }
     pending_requests_.push_back(request);
   }
-  wake_.notify_all();
+  sample_wake_.notify_one();
 }
 
 void ReplayService::OnPriorities(const msgs::priority_update_t& update) {
@@ -233,7 +235,7 @@ void ReplayService::IngestLoop() {
   std::vector<Transition> transitions;
   std::vector<ReplayKey> keys;
   while (true) {
-    wake_.wait(lock, [&] { return stop_ || !pending_batches_.empty(); });
+    ingest_wake_.wait(lock, [&] { return stop_ || !pending_batches_.empty(); });
     if (stop_) return;
     msgs::transition_batch_t batch = std::move(pending_batches_.front());
     pending_batches_.pop_front();
@@ -264,7 +266,7 @@ void ReplayService::IngestLoop() {
     if (why.empty() && !batch.never_wait) {
       const auto n = static_cast<int64_t>(transitions.size());
       inserts_blocked_ = !limiter_.CanInsert(n);
-      wake_.wait(lock, [&] { return stop_ || limiter_.CanInsert(n); });
+      ingest_wake_.wait(lock, [&] { return stop_ || limiter_.CanInsert(n); });
       inserts_blocked_ = false;
       if (stop_) return;
     }
@@ -297,7 +299,7 @@ void ReplayService::IngestLoop() {
     }
     next_seq_[batch.actor_id] = batch.seq + 1;
     const msgs::transition_ack_t ack = MakeAck(batch.actor_id);
-    wake_.notify_all();  // the sampler may go on
+    if (samples_blocked_) sample_wake_.notify_one();  // the sampler may go on
     lock.unlock();
     PublishAck(ack);
     lock.lock();
@@ -309,7 +311,7 @@ void ReplayService::SampleLoop() {
   ReplaySample sample;
   std::unique_lock lock(mutex_);
   while (true) {
-    wake_.wait(lock, [&] { return stop_ || !pending_requests_.empty(); });
+    sample_wake_.wait(lock, [&] { return stop_ || !pending_requests_.empty(); });
     if (stop_) return;
     const msgs::sample_request_t request = pending_requests_.front();
     msgs::sample_response_t response{};
@@ -320,7 +322,7 @@ void ReplayService::SampleLoop() {
     } else {
       if (!request.demos_only) {
         samples_blocked_ = !limiter_.CanSample();
-        wake_.wait(lock, [&] { return stop_ || limiter_.CanSample(); });
+        sample_wake_.wait(lock, [&] { return stop_ || limiter_.CanSample(); });
         samples_blocked_ = false;
         if (stop_) return;
       }
@@ -343,7 +345,7 @@ void ReplayService::SampleLoop() {
       }
     }
     pending_requests_.pop_front();
-    wake_.notify_all();  // inserts may go on
+    if (inserts_blocked_) ingest_wake_.notify_one();  // inserts may go on
     lock.unlock();
     if (response.status == msgs::sample_response_t::STATUS_OK) {
       const TransitionBatch& b = sample.batch;
@@ -392,7 +394,7 @@ void ReplayService::StatsLoop() {
   Clock::time_point next_stats = Clock::now(), next_snapshot = Clock::now() + snapshot_period;
   std::unique_lock lock(mutex_);
   while (!stop_) {
-    wake_.wait_until(lock, std::min(next_stats, next_snapshot), [&] { return stop_; });
+    stats_wake_.wait_until(lock, std::min(next_stats, next_snapshot), [&] { return stop_; });
     if (stop_) return;
     const auto now = Clock::now();
     if (now >= next_stats) {

@@ -101,7 +101,8 @@ class ReplayService {
   int64_t restored_batches_ = 0;
 
   mutable std::mutex mutex_;           // everything below
-  std::condition_variable wake_;       // ingest, sample and stats loops
+  // One per loop: a wake-up is a context switch, and in a VM an expensive one.
+  std::condition_variable ingest_wake_, sample_wake_, stats_wake_;
   bool stop_ = false;
   RateLimiter limiter_;
   std::deque<ddpgfd_msgs::transition_batch_t> pending_batches_;
