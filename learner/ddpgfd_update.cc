@@ -45,6 +45,7 @@ nn::MlpSpec DdpgfdLearner::CriticSpec(const DdpgfdConfig& c) {
   spec.sizes.insert(spec.sizes.end(), c.critic_hidden.begin(), c.critic_hidden.end());
   spec.sizes.push_back(1);
   spec.output = nn::Activation::kLinear;
+  spec.hidden_layer_norm = c.critic_layer_norm;
   return spec;
 }
 
@@ -59,6 +60,7 @@ void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
   r.Add("learner.eps_demo", &c.eps_demo, "extra priority of demonstrations");
   r.Add("learner.target_period", &c.target_period, "N': updates between target replacements");
   r.Add("learner.tau", &c.tau, "soft target update rate (0: hard every N')");
+  r.Add("learner.critic_layer_norm", &c.critic_layer_norm, "layer norm before each hidden ReLU of the critic");
 }
 
 DdpgfdLearner::DdpgfdLearner(DdpgfdConfig config)

@@ -19,6 +19,7 @@ struct DdpgfdConfig {
   int act_dim = 0;
   std::vector<int> actor_hidden{64, 64};
   std::vector<int> critic_hidden{64, 64};
+  bool critic_layer_norm = false;  // layer norm before each hidden ReLU of the critic (RLPD, SERL)
   float actor_lr = 1e-3f;
   float critic_lr = 1e-3f;
   float gamma = 0.97f;

@@ -20,6 +20,10 @@ void LearnerServiceConfig::Validate() const {
   if (batch < 1 || batch > 65536) throw StartupError("batch: must be in [1, 65536]");
   if (!(beta >= 0.0 && beta <= 1.0)) throw StartupError("beta: must be in [0, 1]");
   if (requests_in_flight < 1 || requests_in_flight > 64) throw StartupError("requests_in_flight: must be in [1, 64]");
+  if (batches_per_request < 1 || batches_per_request > 64) throw StartupError("batches_per_request: must be in [1, 64]");
+  if (static_cast<int64_t>(batch) * batches_per_request > 65536) {
+    throw StartupError("batches_per_request: batch x batches_per_request must be <= 65536 items");
+  }
   if (pretrain_updates < 0) throw StartupError("pretrain_updates: must be >= 0");
   if (publish_every < 1) throw StartupError("publish_every: must be >= 1");
   if (!(checkpoint_every_s > 0.0)) throw StartupError("checkpoint_every_s: must be > 0");
@@ -33,6 +37,7 @@ void RegisterLearnerServiceConfig(ConfigRegistry& r, LearnerServiceConfig& c) {
   r.Add("batch", &c.batch, "minibatch size");
   r.Add("beta", &c.beta, "importance-sampling exponent");
   r.Add("requests_in_flight", &c.requests_in_flight, "sample requests kept outstanding");
+  r.Add("batches_per_request", &c.batches_per_request, "minibatches the replay server sends per sample request");
   r.Add("pretrain_updates", &c.pretrain_updates, "demonstration-only updates before training");
   r.Add("pretrain_critic_only", &c.pretrain_critic_only, "pre-training steps the critic only");
   r.Add("publish_every", &c.publish_every, "K: updates between weight publications");
@@ -88,62 +93,53 @@ void LearnerService::OnResponse(const msgs::sample_response_t& response) {
   wake_.notify_all();
 }
 
-void LearnerService::SendRequest(bool demos_only) {
+void LearnerService::Publish(int64_t request_id, const InFlight& what) {
   msgs::sample_request_t r{};
   r.utime = NowUtime();
   r.seq = request_seq_++;
   r.learner_id = config_.learner_id;
+  r.request_id = request_id;
   r.batch_size = config_.batch;
+  r.num_batches = what.num_batches;
   r.beta = static_cast<float>(config_.beta);
   r.learner_step = learner_.updates();
-  r.demos_only = demos_only;
-  {
-    std::lock_guard lock(mutex_);
-    r.request_id = next_request_id_++;
-    in_flight_[r.request_id] = demos_only;
-  }
+  r.demos_only = what.demos_only;
   if (Status s = request_pub_.Publish(r); !s.ok()) spdlog::warn("sample request: {}", s.message());
 }
 
+void LearnerService::SendRequest(bool demos_only, int32_t num_batches) {
+  const InFlight what{demos_only, num_batches};
+  int64_t id;
+  {
+    std::lock_guard lock(mutex_);
+    id = next_request_id_++;
+    in_flight_[id] = what;
+  }
+  Publish(id, what);
+}
+
 void LearnerService::ResendInFlight() {
-  std::map<int64_t, bool> copy;
+  std::map<int64_t, InFlight> copy;
   {
     std::lock_guard lock(mutex_);
     copy = in_flight_;
   }
-  for (const auto& [id, demos_only] : copy) {
-    msgs::sample_request_t r{};
-    r.utime = NowUtime();
-    r.seq = request_seq_++;
-    r.learner_id = config_.learner_id;
-    r.request_id = id;
-    r.batch_size = config_.batch;
-    r.beta = static_cast<float>(config_.beta);
-    r.learner_step = learner_.updates();
-    r.demos_only = demos_only;
-    request_pub_.Publish(r);
-  }
+  for (const auto& [id, what] : copy) Publish(id, what);
 }
 
-bool LearnerService::ToBatch(const msgs::sample_response_t& response) {
+bool LearnerService::ToBatch(const msgs::sample_response_t& response, int first, int count) {
   const auto& c = learner_.config();
-  const int n = response.num_items;
-  if (n < 1 || static_cast<size_t>(n) != response.items.size()) return false;
-  batch_.Resize(c.obs_dim, c.act_dim, n);
-  keys_.resize(static_cast<size_t>(n));
-  std::vector<float> s, s_next, s_n;
-  for (int i = 0; i < n; ++i) {
-    const auto& item = response.items[static_cast<size_t>(i)];
+  batch_.Resize(c.obs_dim, c.act_dim, count);
+  keys_.resize(static_cast<size_t>(count));
+  const auto obs = static_cast<size_t>(c.obs_dim);
+  for (int i = 0; i < count; ++i) {
+    const auto& item = response.items[static_cast<size_t>(first + i)];
     const auto& t = item.transition;
     if (t.obs_dim != c.obs_dim || t.act_dim != c.act_dim || !std::isfinite(item.is_weight)) return false;
-    s = normalizer_.Applied(t.s);
-    s_next = normalizer_.Applied(t.s_next);
-    s_n = normalizer_.Applied(t.s_n);
-    for (int k = 0; k < c.obs_dim; ++k) {
-      batch_.s(k, i) = s[static_cast<size_t>(k)];
-      batch_.s_next(k, i) = s_next[static_cast<size_t>(k)];
-      batch_.s_n(k, i) = s_n[static_cast<size_t>(k)];
-    }
+    // Columns of the (column-major) batch matrices are contiguous: normalise straight into them.
+    normalizer_.ApplyTo(t.s.data(), obs, batch_.s.col(i).data());
+    normalizer_.ApplyTo(t.s_next.data(), obs, batch_.s_next.col(i).data());
+    normalizer_.ApplyTo(t.s_n.data(), obs, batch_.s_n.col(i).data());
     for (int k = 0; k < c.act_dim; ++k) batch_.a(k, i) = t.a[static_cast<size_t>(k)];
     batch_.r[i] = t.r;
     batch_.n_step_return[i] = t.n_step_return;
@@ -196,6 +192,51 @@ void LearnerService::Checkpoint() {
   }
 }
 
+bool LearnerService::Learn(const msgs::sample_response_t& response, const InFlight& what) {
+  const int batch = config_.batch;
+  if (response.num_items != batch * what.num_batches || static_cast<size_t>(response.num_items) != response.items.size()) {
+    return false;
+  }
+  msgs::priority_update_t u{};
+  u.learner_id = config_.learner_id;
+  u.request_id = response.request_id;
+  u.keys.reserve(static_cast<size_t>(response.num_items));
+  u.priorities.reserve(static_cast<size_t>(response.num_items));
+  bool usable = true;
+  for (int b = 0; b < what.num_batches; ++b) {
+    if (config_.max_updates > 0 && learner_.updates() >= config_.max_updates) break;
+    // Minibatches with a non-finite value are skipped; the others still count.
+    if (!ToBatch(response, b * batch, batch)) {
+      usable = false;
+      continue;
+    }
+    const bool pretraining = !pretrained_;
+    last_ = learner_.Update(batch_, &priorities_, !(pretraining && config_.pretrain_critic_only));
+    for (size_t i = 0; i < keys_.size(); ++i) {
+      msgs::replay_key_t k{};
+      k.slot = keys_[i].slot;
+      k.generation = keys_[i].generation;
+      u.keys.push_back(k);
+      u.priorities.push_back(static_cast<float>(priorities_[i]));
+    }
+    if (pretraining && ++pretrain_done_ >= config_.pretrain_updates) {
+      pretrained_ = true;
+      spdlog::info("pre-training done: {} updates on demonstrations", pretrain_done_);
+      PublishWeights();
+    }
+    if (learner_.updates() % config_.publish_every == 0) PublishWeights();
+  }
+  if (!u.keys.empty()) {
+    // One message for all the minibatches; a key sampled twice gets the later priority.
+    u.utime = NowUtime();
+    u.seq = priority_seq_++;
+    u.learner_step = learner_.updates();
+    u.num_items = static_cast<int32_t>(u.keys.size());
+    priority_pub_.Publish(u);
+  }
+  return usable;
+}
+
 void LearnerService::Run() {
   const auto stats_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.stats_every_s));
   const auto checkpoint_period =
@@ -204,25 +245,31 @@ void LearnerService::Run() {
   auto next_stats = Clock::now(), next_checkpoint = Clock::now() + checkpoint_period, last_stats = Clock::now();
   auto last_heard = Clock::now();
   int64_t updates_at_stats = learner_.updates();
-  int64_t pretrain_done = 0;
   // Actors act once weights exist: after pre-training, or at once when
   // resumed or not pre-training.
   if (pretrained_) PublishWeights();
   while (true) {
     if (config_.max_updates > 0 && learner_.updates() >= config_.max_updates) break;
-    // Keep the pipeline full; pre-training asks for demonstrations only.
-    size_t outstanding;
+    // Keep the pipeline full; pre-training asks for demonstrations only, and
+    // for no more minibatches than it has left.
+    std::vector<InFlight> outstanding;
     {
       std::lock_guard lock(mutex_);
-      outstanding = in_flight_.size();
+      for (const auto& [id, what] : in_flight_) outstanding.push_back(what);
     }
-    const int64_t pretrain_left = pretrained_ ? 0 : config_.pretrain_updates - pretrain_done;
-    while (outstanding < static_cast<size_t>(config_.requests_in_flight) &&
-           (pretrained_ || static_cast<int64_t>(outstanding) < pretrain_left)) {
-      SendRequest(!pretrained_);
-      ++outstanding;
+    int64_t pretrain_left = pretrained_ ? 0 : config_.pretrain_updates - pretrain_done_;
+    for (const InFlight& what : outstanding) pretrain_left -= what.demos_only ? what.num_batches : 0;
+    for (size_t n = outstanding.size(); n < static_cast<size_t>(config_.requests_in_flight); ++n) {
+      if (pretrained_) {
+        SendRequest(false, config_.batches_per_request);
+      } else if (pretrain_left > 0) {
+        const auto batches = static_cast<int32_t>(std::min<int64_t>(config_.batches_per_request, pretrain_left));
+        SendRequest(true, batches);
+        pretrain_left -= batches;
+      }
     }
     msgs::sample_response_t response;
+    InFlight what;
     bool got = false;
     {
       std::unique_lock lock(mutex_);
@@ -233,36 +280,17 @@ void LearnerService::Run() {
         responses_.pop_front();
         const auto it = in_flight_.find(response.request_id);
         got = it != in_flight_.end();
-        if (got) in_flight_.erase(it);
+        if (got) {
+          what = it->second;
+          in_flight_.erase(it);
+        }
       }
     }
     const auto now = Clock::now();
     if (got) {
       last_heard = now;
-      if (response.status == msgs::sample_response_t::STATUS_OK && ToBatch(response)) {
-        const bool pretraining = !pretrained_;
-        last_ = learner_.Update(batch_, &priorities_, !(pretraining && config_.pretrain_critic_only));
-        msgs::priority_update_t u{};
-        u.utime = NowUtime();
-        u.seq = priority_seq_++;
-        u.learner_id = config_.learner_id;
-        u.learner_step = learner_.updates();
-        u.request_id = response.request_id;
-        u.num_items = static_cast<int32_t>(keys_.size());
-        for (size_t i = 0; i < keys_.size(); ++i) {
-          msgs::replay_key_t k{};
-          k.slot = keys_[i].slot;
-          k.generation = keys_[i].generation;
-          u.keys.push_back(k);
-          u.priorities.push_back(static_cast<float>(priorities_[i]));
-        }
-        priority_pub_.Publish(u);
-        if (pretraining && ++pretrain_done >= config_.pretrain_updates) {
-          pretrained_ = true;
-          spdlog::info("pre-training done: {} updates on demonstrations", pretrain_done);
-          PublishWeights();
-        }
-        if (learner_.updates() % config_.publish_every == 0) PublishWeights();
+      if (response.status == msgs::sample_response_t::STATUS_OK) {
+        if (!Learn(response, what)) ++bad_responses_;
       } else if (response.status == msgs::sample_response_t::STATUS_NOT_ENOUGH_DATA) {
         if (!pretrained_ && response.num_demos == 0) {
           spdlog::warn("no demonstrations in the replay: skipping pre-training");

@@ -23,6 +23,11 @@ struct LearnerServiceConfig {
   int32_t batch = 64;
   double beta = 1.0;                // importance-sampling exponent
   int32_t requests_in_flight = 2;   // sample requests kept outstanding (pipelining)
+  // Minibatches per sample request: the server answers with this many
+  // minibatches in one message (each one sample for the rate limiter) and the
+  // learner returns their priorities in one message, so the per-message costs
+  // (wake-ups, DDS, encoding) are paid once per this many updates.
+  int32_t batches_per_request = 32;  // bench/run stack: 8 -> ~0.8, 32 -> ~0.9-1.0 of one process
   int32_t pretrain_updates = 500;   // demonstration-only updates before training
   bool pretrain_critic_only = false;
   int32_t publish_every = 100;      // K: updates between weight publications
@@ -62,13 +67,21 @@ class LearnerService {
 
  private:
   void OnResponse(const ddpgfd_msgs::sample_response_t& response);
-  void SendRequest(bool demos_only);
+  struct InFlight {
+    bool demos_only = false;
+    int32_t num_batches = 1;
+  };
+  void SendRequest(bool demos_only, int32_t num_batches);
+  void Publish(int64_t request_id, const InFlight& what);
+  // Updates on the minibatches of one OK response; false when its items are unusable.
+  bool Learn(const ddpgfd_msgs::sample_response_t& response, const InFlight& what);
   void ResendInFlight();
   void PublishWeights();
   void PublishStats(double updates_per_s, bool pretraining);
   void Checkpoint();
-  // Sampled items -> a normalised minibatch; false when the items are unusable.
-  bool ToBatch(const ddpgfd_msgs::sample_response_t& response);
+  // Items [first, first + count) of a response -> a normalised minibatch in
+  // batch_ (their keys in keys_); false when the items are unusable.
+  bool ToBatch(const ddpgfd_msgs::sample_response_t& response, int first, int count);
 
   bus::Bus& bus_;
   LearnerServiceConfig config_;
@@ -78,12 +91,13 @@ class LearnerService {
   std::atomic<int64_t> version_{-1};
   bool pretrained_ = false;
   bool resumed_ = false;
+  int64_t pretrain_done_ = 0;
 
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stop_ = false;
   std::deque<ddpgfd_msgs::sample_response_t> responses_;
-  std::map<int64_t, bool> in_flight_;  // request id -> demos_only
+  std::map<int64_t, InFlight> in_flight_;  // by request id
   int64_t next_request_id_ = 0;
 
   replay::TransitionBatch batch_;

@@ -50,9 +50,11 @@ ObservationNormalizer ObservationNormalizer::FromMeanInvStd(std::vector<float> m
   return n;
 }
 
-void ObservationNormalizer::Apply(std::vector<float>& obs) const {
-  if (obs.size() != mean_.size()) throw std::invalid_argument("ObservationNormalizer: wrong observation size");
-  for (size_t i = 0; i < obs.size(); ++i) obs[i] = std::clamp((obs[i] - mean_[i]) * inv_std_[i], -kClip, kClip);
+void ObservationNormalizer::Apply(std::vector<float>& obs) const { ApplyTo(obs.data(), obs.size(), obs.data()); }
+
+void ObservationNormalizer::ApplyTo(const float* in, size_t n, float* out) const {
+  if (n != mean_.size()) throw std::invalid_argument("ObservationNormalizer: wrong observation size");
+  for (size_t i = 0; i < n; ++i) out[i] = std::clamp((in[i] - mean_[i]) * inv_std_[i], -kClip, kClip);
 }
 
 nn::Mlp ObservationNormalizer::AsNetwork() const {

@@ -27,6 +27,9 @@ class ObservationNormalizer {
   static ObservationNormalizer FromMeanInvStd(std::vector<float> mean, std::vector<float> inv_std);
 
   void Apply(std::vector<float>& obs) const;
+  // out[i] = the normalised in[i] for the n = dim values of one observation
+  // (throws std::invalid_argument when n is not the dimension); in may be out.
+  void ApplyTo(const float* in, size_t n, float* out) const;
   std::vector<float> Applied(std::vector<float> obs) const {
     Apply(obs);
     return obs;

@@ -29,6 +29,26 @@ void ActivationGrad(Activation act, const Matrix& pre, const Matrix& post, Matri
   }
 }
 
+// Per column: normed = (pre - mean) / sqrt(var + eps), inv_std = its 1 / sqrt(var + eps).
+void LayerNormForward(const Matrix& pre, Matrix& normed, Eigen::RowVectorXf& inv_std) {
+  constexpr float kEps = 1e-5f;  // PyTorch's and flax's default
+  const Eigen::RowVectorXf mean = pre.colwise().mean();
+  normed = pre.rowwise() - mean;
+  inv_std = ((normed.array().square().colwise().sum() / static_cast<float>(pre.rows())) + kEps).rsqrt().matrix();
+  normed.array().rowwise() *= inv_std.array();
+}
+
+// delta holds dL/dnormed on entry and dL/dpre on return:
+// dL/dpre = inv_std * (g - mean(g) - normed * mean(g . normed)), per column.
+void LayerNormBackward(const Matrix& normed, const Eigen::RowVectorXf& inv_std, Matrix& delta) {
+  const float inv_n = 1.0f / static_cast<float>(delta.rows());
+  const Eigen::RowVectorXf mean_g = delta.colwise().sum() * inv_n;
+  const Eigen::RowVectorXf mean_gn = delta.cwiseProduct(normed).colwise().sum() * inv_n;
+  delta.rowwise() -= mean_g;
+  delta -= normed * mean_gn.asDiagonal();
+  delta.array().rowwise() *= inv_std.array();
+}
+
 }  // namespace
 
 int64_t MlpSpec::num_params() const {
@@ -82,6 +102,10 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& input, MlpWorkspace& 
   const int layers = spec_.num_layers();
   ws.pre.resize(static_cast<size_t>(layers) + 1);
   ws.post.resize(static_cast<size_t>(layers) + 1);
+  if (spec_.hidden_layer_norm) {
+    ws.normed.resize(static_cast<size_t>(layers) + 1);
+    ws.inv_std.resize(static_cast<size_t>(layers) + 1);
+  }
   ws.post[0] = input;  // kept for the weight gradient of layer 1
   for (int l = 0; l < layers; ++l) {
     const auto i = static_cast<size_t>(l) + 1;
@@ -89,7 +113,13 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& input, MlpWorkspace& 
     pre.resize(spec_.sizes[i], input.cols());  // no-op when the shape is unchanged
     pre.noalias() = W(l) * ws.post[i - 1];     // a = W x + b   (one GEMM per layer)
     pre.colwise() += b(l);
-    Activate(l == layers - 1 ? spec_.output : Activation::kRelu, pre, ws.post[i]);
+    const bool last = l == layers - 1;
+    if (!last && spec_.hidden_layer_norm) {
+      LayerNormForward(pre, ws.normed[i], ws.inv_std[i]);
+      Activate(Activation::kRelu, ws.normed[i], ws.post[i]);
+    } else {
+      Activate(last ? spec_.output : Activation::kRelu, pre, ws.post[i]);
+    }
   }
   return ws.post.back();
 }
@@ -102,7 +132,13 @@ void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws
   for (int l = layers - 1; l >= 0; --l) {
     const auto i = static_cast<size_t>(l) + 1;
     Matrix& delta = ws.delta[i];
-    ActivationGrad(l == layers - 1 ? spec_.output : Activation::kRelu, ws.pre[i], ws.post[i], delta);
+    const bool last = l == layers - 1;
+    if (!last && spec_.hidden_layer_norm) {
+      ActivationGrad(Activation::kRelu, ws.normed[i], ws.post[i], delta);
+      LayerNormBackward(ws.normed[i], ws.inv_std[i], delta);
+    } else {
+      ActivationGrad(last ? spec_.output : Activation::kRelu, ws.pre[i], ws.post[i], delta);
+    }
     if (accumulate_params) {
       Eigen::Map<RowMajor> dW(grads_.data() + WeightOffset(l), spec_.sizes[i], spec_.sizes[i - 1]);
       dW.noalias() += delta * ws.post[i - 1].transpose();  // dL/dW = delta x^T

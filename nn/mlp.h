@@ -16,12 +16,18 @@ struct MlpSpec {
   // Initial weights of the last layer are uniform in +-final_init (DDPG's 3e-3,
   // so initial actions and values start near zero); others fan-in uniform.
   float final_init = 3e-3f;
+  // Layer normalisation of every hidden layer's pre-activation (per sample, no
+  // learned gain or bias) before its ReLU: RLPD/SERL put it in the critic so
+  // that Q cannot grow without bound on actions the data never showed.
+  bool hidden_layer_norm = false;
 
   int input_size() const { return sizes.front(); }
   int output_size() const { return sizes.back(); }
   int num_layers() const { return static_cast<int>(sizes.size()) - 1; }
   int64_t num_params() const;
-  bool operator==(const MlpSpec& o) const { return sizes == o.sizes && output == o.output; }
+  bool operator==(const MlpSpec& o) const {
+    return sizes == o.sizes && output == o.output && hidden_layer_norm == o.hidden_layer_norm;
+  }
 };
 
 using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic>;  // column = one sample
@@ -31,6 +37,8 @@ using Vector = Eigen::Matrix<float, Eigen::Dynamic, 1>;
 // update allocates nothing once the batch size is fixed.
 struct MlpWorkspace {
   std::vector<Matrix> pre;   // pre-activation of layer l: W_l a_{l-1} + b_l
+  std::vector<Matrix> normed;        // hidden_layer_norm: (pre - mean) / std per column
+  std::vector<Eigen::RowVectorXf> inv_std;  // hidden_layer_norm: 1 / std per column
   std::vector<Matrix> post;  // activation of layer l; post[0] is the input
   std::vector<Matrix> delta; // dLoss/dpre of layer l (backward)
   Matrix input_grad;         // dLoss/dinput (backward)

@@ -13,7 +13,7 @@ namespace ddpgfd::nn {
 namespace {
 
 constexpr char kMagic[8] = {'D', 'D', 'P', 'G', 'F', 'D', 'N', 'N'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2 added the hidden layer-norm byte; 1 is still read
 
 uint64_t Fnv1a(const std::vector<char>& bytes, size_t n) { return Fnv1a64(bytes.data(), n); }
 
@@ -80,6 +80,7 @@ void SaveNetworks(const std::string& path, const std::vector<NamedNetwork>& netw
     w.Put(static_cast<uint32_t>(spec.sizes.size()));
     for (int s : spec.sizes) w.Put(static_cast<int32_t>(s));
     w.Put(static_cast<int8_t>(spec.output));
+    w.Put(static_cast<uint8_t>(spec.hidden_layer_norm));
     w.Put(static_cast<uint64_t>(n.network->params().size()));
     w.PutFloats(n.network->params());
     w.Put(static_cast<uint8_t>(n.optimizer != nullptr));
@@ -116,7 +117,7 @@ std::vector<LoadedNetwork> LoadNetworks(const std::string& path) {
   Reader r(bytes, bytes.size() - 8, path);
   r.GetString(sizeof(kMagic));
   const auto version = r.Get<uint32_t>();
-  if (version != kVersion) {
+  if (version != kVersion && version != 1) {
     throw std::runtime_error(path + ": network file version " + std::to_string(version) + ", this build reads " +
                              std::to_string(kVersion));
   }
@@ -132,6 +133,11 @@ std::vector<LoadedNetwork> LoadNetworks(const std::string& path) {
     const auto act = r.Get<int8_t>();
     if (act < 0 || act > 2) throw std::runtime_error(path + ": bad activation in " + n.name);
     spec.output = static_cast<Activation>(act);
+    if (version >= 2) {
+      const auto norm = r.Get<uint8_t>();
+      if (norm > 1) throw std::runtime_error(path + ": bad hidden normalisation in " + n.name);
+      spec.hidden_layer_norm = norm == 1;
+    }
     for (int s : spec.sizes) {
       if (s <= 0 || s > (1 << 20)) throw std::runtime_error(path + ": bad layer size in " + n.name);
     }

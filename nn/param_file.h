@@ -12,12 +12,14 @@ namespace ddpgfd::nn {
 //
 //   offset  size  field
 //   0       8     magic "DDPGFDNN"
-//   8       4     format version (uint32, little-endian) = 1
+//   8       4     format version (uint32, little-endian) = 2 (version 1 files, without
+//                 the layer-norm byte, are still read)
 //   12      4     number of networks K (uint32)
 //   then K times:
 //           4     name length L (uint32), L bytes of name (UTF-8)
 //           4     number of sizes S (uint32), S x int32 layer sizes
 //           1     output activation (0 linear, 1 relu, 2 tanh)
+//           1     hidden layer norm (0 none, 1 per-sample layer norm before each hidden ReLU)
 //           8     parameter count P (uint64), P x float32 parameters (layout: Mlp)
 //           1     has Adam state (0/1); if 1: int64 step, P x float32 m, P x float32 v
 //   end-8   8     FNV-1a 64 of every byte before it

@@ -306,6 +306,36 @@ void ReplayService::IngestLoop() {
   }
 }
 
+void ReplayService::AppendItems(const ReplaySample& sample, msgs::sample_response_t& response) const {
+  const TransitionBatch& b = sample.batch;
+  const int obs = config_.obs_dim, act = config_.act_dim;
+  const size_t first = response.items.size();
+  response.items.resize(first + sample.keys.size());
+  for (size_t i = 0; i < sample.keys.size(); ++i) {
+    const auto c = static_cast<Eigen::Index>(i);
+    msgs::sample_item_t& item = response.items[first + i];
+    item.key.slot = sample.keys[i].slot;
+    item.key.generation = sample.keys[i].generation;
+    item.probability = sample.probabilities[i];
+    item.is_weight = b.weight[c];
+    msgs::transition_t& t = item.transition;
+    t.obs_dim = obs;
+    t.act_dim = act;
+    t.s.assign(b.s.col(c).data(), b.s.col(c).data() + obs);
+    t.a.assign(b.a.col(c).data(), b.a.col(c).data() + act);
+    t.s_next.assign(b.s_next.col(c).data(), b.s_next.col(c).data() + obs);
+    t.s_n.assign(b.s_n.col(c).data(), b.s_n.col(c).data() + obs);
+    t.r = b.r[c];
+    t.done = b.done[c] > 0.5f;
+    t.n_step_return = b.n_step_return[c];
+    t.gamma_n = b.gamma_n[c];
+    t.n_step_done = b.n_step_done[c] > 0.5f;
+    t.is_demo = b.is_demo[c] > 0.5f;
+    t.n = 1;  // not kept by the replay; gamma_n carries what the target needs
+    t.policy_version = -1;
+  }
+}
+
 void ReplayService::SampleLoop() {
   std::mt19937_64 rng(static_cast<uint64_t>(server_id_));
   ReplaySample sample;
@@ -316,22 +346,30 @@ void ReplayService::SampleLoop() {
     const msgs::sample_request_t request = pending_requests_.front();
     msgs::sample_response_t response{};
     response.request_id = request.request_id;
-    if (request.batch_size < 1 || request.batch_size > 65536 || !(request.beta >= 0.0f && request.beta <= 1.0f)) {
+    if (request.batch_size < 1 || request.num_batches < 1 || request.num_batches > 64 ||
+        static_cast<int64_t>(request.batch_size) * request.num_batches > 65536 ||
+        !(request.beta >= 0.0f && request.beta <= 1.0f)) {
       response.status = msgs::sample_response_t::STATUS_BAD_REQUEST;
       counters_.bad_requests++;
     } else {
-      if (!request.demos_only) {
-        samples_blocked_ = !limiter_.CanSample();
-        sample_wake_.wait(lock, [&] { return stop_ || limiter_.CanSample(); });
-        samples_blocked_ = false;
-        if (stop_) return;
-      }
-      lock.unlock();
-      const bool ok = replay_->Sample(request.batch_size, request.beta, rng, sample, request.demos_only);
-      lock.lock();
-      response.status = ok ? msgs::sample_response_t::STATUS_OK : msgs::sample_response_t::STATUS_NOT_ENOUGH_DATA;
-      if (ok && !request.demos_only) limiter_.Sampled();
-      if (ok) {
+      // Each minibatch is sampled (and counted by the limiter) on its own, as
+      // if it had been a request of its own.
+      bool ok = true;
+      response.items.reserve(static_cast<size_t>(request.batch_size) * static_cast<size_t>(request.num_batches));
+      for (int32_t k = 0; k < request.num_batches && ok; ++k) {
+        if (!request.demos_only) {
+          samples_blocked_ = !limiter_.CanSample();
+          sample_wake_.wait(lock, [&] { return stop_ || limiter_.CanSample(); });
+          samples_blocked_ = false;
+          if (stop_) return;
+        }
+        lock.unlock();
+        ok = replay_->Sample(request.batch_size, request.beta, rng, sample, request.demos_only);
+        if (ok) AppendItems(sample, response);
+        lock.lock();
+        if (!ok) break;
+        if (!request.demos_only) limiter_.Sampled();
+        if (inserts_blocked_) ingest_wake_.notify_one();  // inserts may go on
         const int64_t now = NowUtime();
         for (const auto& key : sample.keys) {
           const auto i = static_cast<size_t>(key.slot);
@@ -343,38 +381,12 @@ void ReplayService::SampleLoop() {
           }
         }
       }
+      // Not enough data can only be the first minibatch (the replay never shrinks).
+      response.status = ok ? msgs::sample_response_t::STATUS_OK : msgs::sample_response_t::STATUS_NOT_ENOUGH_DATA;
+      if (!ok) response.items.clear();
     }
     pending_requests_.pop_front();
-    if (inserts_blocked_) ingest_wake_.notify_one();  // inserts may go on
     lock.unlock();
-    if (response.status == msgs::sample_response_t::STATUS_OK) {
-      const TransitionBatch& b = sample.batch;
-      const int obs = config_.obs_dim, act = config_.act_dim;
-      response.items.resize(sample.keys.size());
-      for (size_t i = 0; i < sample.keys.size(); ++i) {
-        const auto c = static_cast<Eigen::Index>(i);
-        msgs::sample_item_t& item = response.items[i];
-        item.key.slot = sample.keys[i].slot;
-        item.key.generation = sample.keys[i].generation;
-        item.probability = sample.probabilities[i];
-        item.is_weight = b.weight[c];
-        msgs::transition_t& t = item.transition;
-        t.obs_dim = obs;
-        t.act_dim = act;
-        t.s.assign(b.s.col(c).data(), b.s.col(c).data() + obs);
-        t.a.assign(b.a.col(c).data(), b.a.col(c).data() + act);
-        t.s_next.assign(b.s_next.col(c).data(), b.s_next.col(c).data() + obs);
-        t.s_n.assign(b.s_n.col(c).data(), b.s_n.col(c).data() + obs);
-        t.r = b.r[c];
-        t.done = b.done[c] > 0.5f;
-        t.n_step_return = b.n_step_return[c];
-        t.gamma_n = b.gamma_n[c];
-        t.n_step_done = b.n_step_done[c] > 0.5f;
-        t.is_demo = b.is_demo[c] > 0.5f;
-        t.n = 1;  // not kept by the replay; gamma_n carries what the target needs
-        t.policy_version = -1;
-      }
-    }
     response.num_items = static_cast<int32_t>(response.items.size());
     response.replay_size = replay_->size();
     response.num_demos = replay_->num_demos();

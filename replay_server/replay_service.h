@@ -82,6 +82,8 @@ class ReplayService {
   void OnPriorities(const ddpgfd_msgs::priority_update_t& update);
   void IngestLoop();
   void SampleLoop();
+  // Appends one sampled minibatch to a response's items.
+  void AppendItems(const ReplaySample& sample, ddpgfd_msgs::sample_response_t& response) const;
   void StatsLoop();
   // Validates and converts; "" or the reason it is refused.
   std::string Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const;

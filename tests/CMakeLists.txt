@@ -26,7 +26,8 @@ target_compile_definitions(stack_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINAR
 add_dependencies(stack_test ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor)
 foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinTolerance
         Stack.ReplayKilledAndRestartedLosesNothing Stack.LearnerKilledResumesAndVersionsNeverGoBack
-        Stack.LateActorGetsTheWeightsWithinASecond Stack.MalformedMessagesAreDroppedAndCounted)
+        Stack.LateActorGetsTheWeightsWithinASecond Stack.MalformedMessagesAreDroppedAndCounted
+        Stack.SeveralMinibatchesPerRequest)
   add_test(NAME stack_test.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:stack_test> --gtest_filter=${case})
   set_tests_properties(stack_test.${case} PROPERTIES TIMEOUT 420 LABELS "integration;netns")

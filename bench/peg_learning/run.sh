@@ -6,7 +6,8 @@
 # then bench/peg_learning/aggregate.py: curves.csv, summary.csv, curves.png,
 # and the JSON line. Long: started by hand, documented in docs/RESULTS.md.
 # --methods runs a subset; runs already in DIR are kept and aggregated too, so
-# the methods can be run one after another into the same --out DIR.
+# the methods can be run one after another into the same --out DIR. A run
+# whose summary.json is already in DIR is not run again (resume after a stop).
 set -euo pipefail
 build="$1"; shift
 env_steps=100000
@@ -31,9 +32,10 @@ demos="$out/peg-demos-100.lcmlog"
 [[ -f "$demos" ]] || "$ddpgfd" demos --task peg --count 100 --seed 7 --out "$demos" >&2
 # The peg settings measured to learn (docs/RESULTS.md): gamma 0.9 (0.97
 # over-estimates and diverges at this replay ratio), eps_D 1.0, 10 updates per
-# env step; later flags override them.
+# env step, layer norm in the critic (without it 2 seeds of 3 never insert);
+# later flags override them.
 common=(--task peg --env-steps "$env_steps" --log-level warn --learner.gamma 0.9 --learner.eps_demo 1.0
-        --updates-per-step 10 --eval-every 5000 "${extra[@]}")
+        --updates-per-step 10 --learner.critic_layer_norm true --eval-every 5000 "${extra[@]}")
 declare -A method_args=(
   [ddpgfd_sparse]="--reward sparse --demos $demos"
   [bc]="--algo bc --demos $demos"
@@ -46,6 +48,7 @@ for method in $methods; do
 done
 printf '%s\n' "${runs[@]}" | xargs -P "$jobs" -I{} bash -c '
   name="${1%%|*}"; args="${1#*|}"
+  if [[ -f "$3/$name/summary.json" ]]; then echo "peg-learning: $name already done" >&2; exit 0; fi
   echo "peg-learning: $name" >&2
   "$2" train $args --out "$3/$name" "${@:4}" > "$3/$name.log" 2>&1 || echo "peg-learning: $name failed (see $3/$name.log)" >&2
 ' _ {} "$ddpgfd" "$out" "${common[@]}"

@@ -1,8 +1,9 @@
 // bench/run stack: the distributed stack as processes on this host.
 //  1. Learner updates/s inside the stack (replay + learner + a peg actor at
 //     the paper's 40 updates per env step: the actor waits for the learner, as
-//     sim actors do) against the same learner's work in one process (sample,
-//     update, priorities, same sizes).
+//     sim actors do; the replay persisting what it ingests) against the same
+//     learner's work in one process (sample, update, priorities, same sizes),
+//     --repeats times back to back; medians.
 //  2. Replay ingest (agent transitions stored per second) and sampled items
 //     per second with 1, 4 and 16 slot actors and a learner, no rate limit.
 //  3. Sampled items per second, and the median time from an actor sending a
@@ -39,6 +40,12 @@ struct Watch {
   std::vector<msgs::learner_stats_t> learner;
   std::vector<msgs::replay_stats_t> replay;
 };
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
 
 void StopAll(std::vector<std::unique_ptr<ChildProcess>>& children) {
   for (auto& c : children) c->Signal(SIGTERM);
@@ -94,9 +101,15 @@ int main(int argc, char** argv) {
   std::string bin = "build";
   double seconds = 20.0;
   std::vector<int> actor_counts{1, 4, 16};
+  int batches_per_request = 32;  // the learner's default
+  int repeats = 3;
   app.add_option("--bin", bin, "build tree with the ddpgfd-* programs")->capture_default_str();
   app.add_option("--seconds", seconds, "measuring window per phase")->capture_default_str();
   app.add_option("--actors", actor_counts, "actor counts of the ingest phase")->capture_default_str();
+  app.add_option("--repeats", repeats, "back-to-back stack / one-process measurements (medians reported)")
+      ->capture_default_str();
+  app.add_option("--batches-per-request", batches_per_request, "the learner's minibatches per sample request")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const fs::path dir = fs::temp_directory_path() / ("ddpgfd-bench-stack-" + std::to_string(getpid()));
   fs::create_directories(dir);
@@ -118,25 +131,28 @@ int main(int argc, char** argv) {
     watch.learner.clear();
     watch.replay.clear();
   };
-  nlohmann::json result = {{"benchmark", "stack"}, {"seconds", seconds}};
+  nlohmann::json result = {{"benchmark", "stack"}, {"seconds", seconds}, {"batches_per_request", batches_per_request}};
 
   // 1. The learner inside the stack, on peg sizes, 64x64, batch 64.
   constexpr int kObs = sim::InsertionEnv::kObsDim, kAct = sim::InsertionEnv::kArmDofs, kBatch = 64;
-  {
+  // The VM's speed drifts by 10-20% over minutes: each repeat measures the
+  // process and the stack back to back, and the medians are reported.
+  std::vector<double> ratios, stack_runs, inprocess_runs, latencies;
+  for (int rep = 0; rep < repeats; ++rep) {
+    const double inprocess_ups = InProcessUpdatesPerSecond(kObs, kAct, kBatch, std::min(seconds, 10.0));
     std::vector<std::unique_ptr<ChildProcess>> procs;
     procs.push_back(std::make_unique<ChildProcess>(
         std::vector<std::string>{replay_bin, "--obs_dim", std::to_string(kObs), "--act_dim", std::to_string(kAct),
-                                 "--rate_limiter.replay_ratio", "40", "--rate_limiter.min_size", "1000", "--log_level", "warn"},
+                                 "--rate_limiter.replay_ratio", "40", "--rate_limiter.min_size", "1000", "--log_level", "warn",
+                                 "--data_dir", (dir / ("replay-" + std::to_string(rep))).string()},
         (dir / "replay.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
         std::vector<std::string>{learner_bin, "--task", "peg", "--pretrain_updates", "0", "--batch", std::to_string(kBatch),
-                                 "--log_level", "warn"},
+                                 "--batches_per_request", std::to_string(batches_per_request), "--log_level", "warn"},
         (dir / "learner.log").string()));
-    for (int i = 0; i < 1; ++i) {
-      procs.push_back(std::make_unique<ChildProcess>(
-          std::vector<std::string>{actor_bin, "--task", "peg", "--actor_id", std::to_string(i), "--log_level", "warn"},
-          (dir / ("actor-" + std::to_string(i) + ".log")).string()));
-    }
+    procs.push_back(std::make_unique<ChildProcess>(
+        std::vector<std::string>{actor_bin, "--task", "peg", "--actor_id", "0", "--log_level", "warn"},
+        (dir / "actor-0.log").string()));
     window(10.0);
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
     std::vector<msgs::learner_stats_t> l;
@@ -147,28 +163,29 @@ int main(int argc, char** argv) {
       r = watch.replay;
     }
     StopAll(procs);
-    double stack_ups = 0, latency = -1;
+    double stack_ups = 0;
     if (l.size() >= 2) {
       stack_ups = static_cast<double>(l.back().learner_step - l.front().learner_step) /
                   (static_cast<double>(l.back().utime - l.front().utime) * 1e-6);
     }
-    std::vector<float> lat;
-    for (const auto& s : r) {
-      if (s.first_sample_latency_ms >= 0) lat.push_back(s.first_sample_latency_ms);
+    std::vector<double> lat;
+    for (const auto& m : r) {
+      if (m.first_sample_latency_ms >= 0) lat.push_back(m.first_sample_latency_ms);
     }
-    if (!lat.empty()) {
-      std::nth_element(lat.begin(), lat.begin() + static_cast<std::ptrdiff_t>(lat.size() / 2), lat.end());
-      latency = lat[lat.size() / 2];
-    }
-    const double inprocess_ups = InProcessUpdatesPerSecond(kObs, kAct, kBatch, std::min(seconds, 10.0));
-    result["stack_updates_per_s"] = stack_ups;
-    result["inprocess_updates_per_s"] = inprocess_ups;
-    result["stack_vs_inprocess"] = inprocess_ups > 0 ? stack_ups / inprocess_ups : 0.0;
-    result["sampled_items_per_s"] = stack_ups * kBatch;
-    result["first_sample_latency_ms_p50"] = latency;
+    const double latency = lat.empty() ? -1.0 : Median(lat);
+    stack_runs.push_back(stack_ups);
+    inprocess_runs.push_back(inprocess_ups);
+    ratios.push_back(inprocess_ups > 0 ? stack_ups / inprocess_ups : 0.0);
+    latencies.push_back(latency);
     std::fprintf(stderr, "learner: %.0f updates/s in the stack, %.0f in one process (%.2f); first sampling %.1f ms after sending\n",
-                 stack_ups, inprocess_ups, result["stack_vs_inprocess"].get<double>(), latency);
+                 stack_ups, inprocess_ups, ratios.back(), latency);
   }
+  result["stack_updates_per_s"] = Median(stack_runs);
+  result["inprocess_updates_per_s"] = Median(inprocess_runs);
+  result["stack_vs_inprocess"] = Median(ratios);
+  result["stack_vs_inprocess_runs"] = ratios;
+  result["sampled_items_per_s"] = Median(stack_runs) * kBatch;
+  result["first_sample_latency_ms_p50"] = Median(latencies);
 
   // 2. Ingest and sampling with 1, 4 and 16 slot actors, a learner, no rate limit.
   for (int n : actor_counts) {

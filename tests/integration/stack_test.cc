@@ -4,12 +4,14 @@
 #include <lcm/eventlog.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -241,6 +243,75 @@ TEST_F(Stack, LateActorGetsTheWeightsWithinASecond) {
   const double seconds = static_cast<double>(MonotonicNs() - t0) * 1e-9;
   EXPECT_LT(seconds, 1.0);
   RecordProperty("late_actor_weights_s", std::to_string(seconds));
+}
+
+// One sample request may ask for several minibatches: the replay server
+// answers with all of them in one response (a bad count is refused), and the
+// learner makes one update per minibatch and sends one priority message for
+// the lot; pre-training asks for exactly the updates it has left.
+TEST_F(Stack, SeveralMinibatchesPerRequest) {
+  bus::Bus bus{bus::BusConfig{}};
+  testing::Inbox<msgs::priority_update_t> priorities;
+  testing::Inbox<msgs::sample_response_t> responses;
+  auto psub = bus.Subscribe(bus::kPriorityUpdate, priorities.Handler());
+  auto rsub = bus.Subscribe(bus::kSampleResponse, responses.Handler());
+  StartReplay();
+  StartLearner({"--batch", "32", "--batches_per_request", "4", "--pretrain_updates", "10"});
+  StartActor(0);
+  ASSERT_GE(priorities.WaitFor(30, 60000), 30u);
+  std::vector<msgs::priority_update_t> updates;
+  for (const auto& u : priorities.Messages()) {
+    if (u.learner_id == 0) updates.push_back(u);
+  }
+  ASSERT_GE(updates.size(), 30u);
+  std::sort(updates.begin(), updates.end(), [](const auto& a, const auto& b) { return a.learner_step < b.learner_step; });
+  int64_t previous = 0;
+  bool pretraining_ended_at_10 = false;
+  for (const auto& u : updates) {
+    // Each message: the priorities of every minibatch of one response, one update each.
+    EXPECT_EQ(u.num_items, 32 * (u.learner_step - previous)) << "at update " << u.learner_step;
+    if (previous >= 10) {
+      EXPECT_EQ(u.num_items, 4 * 32) << "at update " << u.learner_step;
+    }
+    pretraining_ended_at_10 = pretraining_ended_at_10 || u.learner_step == 10;
+    previous = u.learner_step;
+  }
+  EXPECT_TRUE(pretraining_ended_at_10) << "pre-training did not stop at exactly 10 updates";
+
+  auto requests = bus.MakePublisher(bus::kSampleRequest);
+  auto ask = [&](int64_t id, int32_t batch_size, int32_t num_batches) -> std::optional<msgs::sample_response_t> {
+    msgs::sample_request_t r{};
+    r.learner_id = 99;
+    r.request_id = id;
+    r.batch_size = batch_size;
+    r.num_batches = num_batches;
+    r.beta = 1.0f;
+    std::optional<msgs::sample_response_t> answer;
+    const bool got = testing::Eventually(
+        [&] {
+          requests.Publish(r);  // again while unanswered: the server ignores copies it still queues
+          for (const auto& m : responses.Messages()) {
+            if (m.request_id == id) answer = m;
+          }
+          return answer.has_value();
+        },
+        20000);
+    return got ? answer : std::nullopt;
+  };
+  const auto three = ask(int64_t{1} << 40, 16, 3);
+  ASSERT_TRUE(three.has_value());
+  EXPECT_EQ(three->status, int8_t{msgs::sample_response_t::STATUS_OK});
+  EXPECT_EQ(three->num_items, 48);
+  for (const auto& item : three->items) EXPECT_GT(item.is_weight, 0.0f);
+  for (const int32_t bad : {0, 65}) {
+    const auto refused = ask((int64_t{1} << 40) + 1 + bad, 16, bad);
+    ASSERT_TRUE(refused.has_value()) << bad;
+    EXPECT_EQ(refused->status, int8_t{msgs::sample_response_t::STATUS_BAD_REQUEST}) << bad;
+    EXPECT_EQ(refused->num_items, 0);
+  }
+  const auto too_many_items = ask((int64_t{1} << 40) + 100, 2048, 64);  // 131,072 items > 65,536
+  ASSERT_TRUE(too_many_items.has_value());
+  EXPECT_EQ(too_many_items->status, int8_t{msgs::sample_response_t::STATUS_BAD_REQUEST});
 }
 
 TEST_F(Stack, MalformedMessagesAreDroppedAndCounted) {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <random>
 
+#include "common/checksum.h"
 #include "nn/adam.h"
 #include "nn/param_file.h"
 
@@ -21,8 +22,9 @@ double Loss(const Mlp& net, const Matrix& x, const Matrix& c, std::vector<bool>*
   const double loss = static_cast<double>((net.Forward(x, ws).array() * c.array()).sum());
   if (signs != nullptr) {
     signs->clear();
-    for (size_t l = 1; l + 1 < ws.pre.size(); ++l) {
-      for (Eigen::Index i = 0; i < ws.pre[l].size(); ++i) signs->push_back(ws.pre[l](i) > 0.0f);
+    const std::vector<Matrix>& kinks = net.spec().hidden_layer_norm ? ws.normed : ws.pre;  // ReLU inputs
+    for (size_t l = 1; l + 1 < kinks.size(); ++l) {
+      for (Eigen::Index i = 0; i < kinks[l].size(); ++i) signs->push_back(kinks[l](i) > 0.0f);
     }
   }
   return loss;
@@ -38,10 +40,11 @@ Matrix SeededMatrix(int rows, int cols, uint64_t seed) {
   return m;
 }
 
-class MlpGradientTest : public ::testing::TestWithParam<Activation> {};
+// (output activation, hidden layer norm)
+class MlpGradientTest : public ::testing::TestWithParam<std::tuple<Activation, bool>> {};
 
 TEST_P(MlpGradientTest, WeightAndInputGradientsMatchFiniteDifferences) {
-  MlpSpec spec{{5, 8, 6, 3}, GetParam(), 0.5f};
+  MlpSpec spec{{5, 8, 6, 3}, std::get<0>(GetParam()), 0.5f, std::get<1>(GetParam())};
   Mlp net(spec, 42);
   const Matrix x = SeededMatrix(5, 4, 1);
   const Matrix c = SeededMatrix(3, 4, 2);
@@ -83,8 +86,32 @@ TEST_P(MlpGradientTest, WeightAndInputGradientsMatchFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(OutputActivations, MlpGradientTest,
-                         ::testing::Values(Activation::kLinear, Activation::kTanh, Activation::kRelu));
+INSTANTIATE_TEST_SUITE_P(OutputActivationsAndNorms, MlpGradientTest,
+                         ::testing::Combine(::testing::Values(Activation::kLinear, Activation::kTanh,
+                                                              Activation::kRelu),
+                                            ::testing::Bool()));
+
+TEST(Mlp, LayerNormNormalisesEveryHiddenColumnAndChangesTheOutput) {
+  MlpSpec plain{{4, 16, 8, 2}, Activation::kLinear, 0.5f, false};
+  MlpSpec normed = plain;
+  normed.hidden_layer_norm = true;
+  Mlp a(plain, 3), b(normed, 3);  // same seed: identical parameters
+  ASSERT_EQ(a.params(), b.params());
+  const Matrix x = SeededMatrix(4, 5, 9) * 100.0f;  // large inputs: LN output must not scale with them
+  MlpWorkspace wa, wb;
+  const Matrix ya = a.Forward(x, wa), yb = b.Forward(x, wb);
+  EXPECT_GT((ya - yb).norm(), 1e-3);
+  for (size_t l = 1; l <= 2; ++l) {
+    for (Eigen::Index col = 0; col < 5; ++col) {
+      const auto column = wb.normed[l].col(col);
+      EXPECT_NEAR(column.mean(), 0.0, 1e-5);
+      EXPECT_NEAR((column.array().square().mean()), 1.0, 1e-3);
+    }
+  }
+  // The output of a normed network is bounded by its last layer, whatever the input scale.
+  const Matrix y_huge = b.Forward(x * 1000.0f, wb);
+  EXPECT_LT((y_huge - yb).norm(), 1e-2 * std::max(1.0f, yb.norm()));
+}
 
 TEST(Mlp, SkippingTheInputGradientLeavesParameterGradientsIdentical) {
   Mlp net(MlpSpec{{6, 10, 4}, Activation::kTanh}, 5);
@@ -166,7 +193,7 @@ class ParamFileTest : public ::testing::Test {
 
 TEST_F(ParamFileTest, SaveLoadIsBitExactWithOptimizerState) {
   Mlp actor(MlpSpec{{4, 32, 2}, Activation::kTanh}, 5);
-  Mlp critic(MlpSpec{{6, 32, 1}, Activation::kLinear}, 6);
+  Mlp critic(MlpSpec{{6, 32, 1}, Activation::kLinear, 3e-3f, /*hidden_layer_norm=*/true}, 6);
   Adam adam(actor.params().size(), {});
   actor.grads().setRandom();
   adam.Step(actor.params(), actor.grads());
@@ -182,6 +209,8 @@ TEST_F(ParamFileTest, SaveLoadIsBitExactWithOptimizerState) {
   EXPECT_EQ(loaded[0].adam_steps, 1);
   EXPECT_EQ(loaded[0].adam_m, adam.m());
   EXPECT_EQ(loaded[1].network.params(), critic.params());
+  EXPECT_TRUE(loaded[1].network.spec().hidden_layer_norm);
+  EXPECT_FALSE(loaded[0].network.spec().hidden_layer_norm);
   EXPECT_FALSE(loaded[1].has_optimizer);
   EXPECT_EQ(LoadNetwork(path_, "critic", critic.spec()).params(), critic.params());
   EXPECT_THROW(LoadNetwork(path_, "critic", actor.spec()), std::runtime_error);
@@ -217,6 +246,30 @@ TEST_F(ParamFileTest, CorruptedTruncatedAndForeignFilesAreRefused) {
   EXPECT_NE(ErrorOf(path_ + ".missing").find("cannot open"), std::string::npos);
   write(bytes);
   EXPECT_EQ(ErrorOf(path_), "");
+}
+
+// Files written before the layer-norm byte (format version 1) still load, as
+// networks without it.
+TEST_F(ParamFileTest, VersionOneFilesLoadWithoutLayerNorm) {
+  Mlp net(MlpSpec{{3, 8, 1}, Activation::kTanh}, 1);
+  SaveNetworks(path_, {{"actor", &net, nullptr}});
+  std::string bytes;
+  {
+    std::ifstream in(path_, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // magic 8, version 4, count 4, name length 4 + "actor", sizes count 4 + 3 x 4, activation 1.
+  const size_t norm_byte = 8 + 4 + 4 + 4 + 5 + 4 + 3 * 4 + 1;
+  ASSERT_EQ(bytes[norm_byte], 0);
+  std::string v1 = bytes.substr(0, bytes.size() - 8);
+  v1.erase(norm_byte, 1);
+  v1[8] = 1;
+  const uint64_t sum = Fnv1a64(v1.data(), v1.size());
+  v1.append(reinterpret_cast<const char*>(&sum), 8);
+  std::ofstream(path_, std::ios::binary | std::ios::trunc) << v1;
+  const Mlp loaded = LoadNetwork(path_, "actor", net.spec());
+  EXPECT_EQ(loaded.params(), net.params());
+  EXPECT_FALSE(loaded.spec().hidden_layer_norm);
 }
 
 }  // namespace
