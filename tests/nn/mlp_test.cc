@@ -188,6 +188,10 @@ TEST(Adam, StepsMatchHandComputedValues) {
 
 class ParamFileTest : public ::testing::Test {
  protected:
+  std::string FileBytes() const {
+    std::ifstream in(path_, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
   std::string path_ = ::testing::TempDir() + "/ddpgfd_params.nn";
 };
 
@@ -229,11 +233,7 @@ std::string ErrorOf(const std::string& path) {
 TEST_F(ParamFileTest, CorruptedTruncatedAndForeignFilesAreRefused) {
   Mlp net(MlpSpec{{3, 8, 1}, Activation::kLinear}, 1);
   SaveNetworks(path_, {{"critic", &net, nullptr}});
-  std::string bytes;
-  {
-    std::ifstream in(path_, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  const std::string bytes = FileBytes();
   auto write = [&](const std::string& b) { std::ofstream(path_, std::ios::binary | std::ios::trunc) << b; };
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x10;
@@ -253,11 +253,7 @@ TEST_F(ParamFileTest, CorruptedTruncatedAndForeignFilesAreRefused) {
 TEST_F(ParamFileTest, VersionOneFilesLoadWithoutLayerNorm) {
   Mlp net(MlpSpec{{3, 8, 1}, Activation::kTanh}, 1);
   SaveNetworks(path_, {{"actor", &net, nullptr}});
-  std::string bytes;
-  {
-    std::ifstream in(path_, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  const std::string bytes = FileBytes();
   // magic 8, version 4, count 4, name length 4 + "actor", sizes count 4 + 3 x 4, activation 1.
   const size_t norm_byte = 8 + 4 + 4 + 4 + 5 + 4 + 3 * 4 + 1;
   ASSERT_EQ(bytes[norm_byte], 0);

@@ -166,7 +166,9 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                         "--learner.lambda2", Str(c.learner.lambda2), "--learner.lambda3", Str(c.learner.lambda3),
                                         "--learner.eps", Str(c.learner.eps), "--learner.eps_demo", Str(c.learner.eps_demo),
                                         "--learner.target_period", std::to_string(c.learner.target_period),
-                                        "--learner.tau", Str(c.learner.tau), "--hidden"};
+                                        "--learner.tau", Str(c.learner.tau),
+                                        "--learner.critic_layer_norm", c.learner.critic_layer_norm ? "true" : "false",
+                                        "--hidden"};
   learner_args.insert(learner_args.end(), c.hidden.begin(), c.hidden.end());
   auto actor_args = [&](int id, bool eval) {
     std::vector<std::string> a{actor_bin, "--task", c.task, "--reward", c.reward, "--actor_id", std::to_string(id),
