@@ -2,8 +2,8 @@
 //  1. Learner updates/s inside the stack (replay + learner + a peg actor at
 //     the paper's 40 updates per env step: the actor waits for the learner, as
 //     sim actors do; the replay persisting what it ingests) against the same
-//     learner's work in one process (sample, update, priorities, same sizes),
-//     --repeats times back to back; medians.
+//     learner's work in one process (sample, update, priorities, same sizes)
+//     just before and just after; --repeats times; medians.
 //  2. Replay ingest (agent transitions stored per second) and sampled items
 //     per second with 1, 4 and 16 slot actors and a learner, no rate limit.
 //  3. Sampled items per second, and the median time from an actor sending a
@@ -135,11 +135,13 @@ int main(int argc, char** argv) {
 
   // 1. The learner inside the stack, on peg sizes, 64x64, batch 64.
   constexpr int kObs = sim::InsertionEnv::kObsDim, kAct = sim::InsertionEnv::kArmDofs, kBatch = 64;
-  // The VM's speed drifts by 10-20% over minutes: each repeat measures the
-  // process and the stack back to back, and the medians are reported.
+  // The VM's speed drifts by 10-20% over minutes: each stack window sits
+  // between two one-process windows and is compared with their mean; the
+  // medians over the repeats are reported.
   std::vector<double> ratios, stack_runs, inprocess_runs, latencies;
+  const double inprocess_seconds = std::min(seconds, 10.0);
+  double inprocess_before = InProcessUpdatesPerSecond(kObs, kAct, kBatch, inprocess_seconds);
   for (int rep = 0; rep < repeats; ++rep) {
-    const double inprocess_ups = InProcessUpdatesPerSecond(kObs, kAct, kBatch, std::min(seconds, 10.0));
     std::vector<std::unique_ptr<ChildProcess>> procs;
     procs.push_back(std::make_unique<ChildProcess>(
         std::vector<std::string>{replay_bin, "--obs_dim", std::to_string(kObs), "--act_dim", std::to_string(kAct),
@@ -173,6 +175,9 @@ int main(int argc, char** argv) {
       if (m.first_sample_latency_ms >= 0) lat.push_back(m.first_sample_latency_ms);
     }
     const double latency = lat.empty() ? -1.0 : Median(lat);
+    const double inprocess_after = InProcessUpdatesPerSecond(kObs, kAct, kBatch, inprocess_seconds);
+    const double inprocess_ups = 0.5 * (inprocess_before + inprocess_after);
+    inprocess_before = inprocess_after;
     stack_runs.push_back(stack_ups);
     inprocess_runs.push_back(inprocess_ups);
     ratios.push_back(inprocess_ups > 0 ? stack_ups / inprocess_ups : 0.0);
