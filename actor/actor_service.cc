@@ -6,22 +6,22 @@
 #include <chrono>
 #include <random>
 
-#include "actor/episode_message.h"
+#include "common/seed.h"
+#include "msgs/episode_message.h"
+#include "msgs/policy_weights.h"
 #include "common/error.h"
 #include "common/time.h"
 
 namespace ddpgfd::actor {
 
-namespace msgs = ::ddpgfd_msgs;
 
 void ActorServiceConfig::Validate() const {
   if (actor_id < 0) throw StartupError("actor_id: must be >= 0");
-  if (reward != "sparse" && reward != "shaped") throw StartupError("reward: '" + reward + "' is not sparse or shaped");
   if (seed < 0) throw StartupError("seed: must be >= 0");
   if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("noise: must be in [0, 10]");
   if (n_step < 1 || n_step > 1000) throw StartupError("n_step: must be in [1, 1000]");
   if (!(gamma >= 0.0 && gamma <= 1.0)) throw StartupError("gamma: must be in [0, 1]");
-  if (hidden.empty()) throw StartupError("hidden: at least one hidden layer");
+  nn::CheckLayerWidths(hidden, "hidden");
   if (max_unacked < 1) throw StartupError("max_unacked: must be >= 1");
   if (eval_episodes < 1) throw StartupError("eval_episodes: must be >= 1");
   if (!(resend_after_s > 0.0)) throw StartupError("resend_after_s: must be > 0");
@@ -32,7 +32,7 @@ void ActorServiceConfig::Validate() const {
 void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
   r.Add("actor_id", &c.actor_id, "this actor's id: (actor_id, seq) names each batch");
   r.Add("task", &c.task, "task: slot, peg, drive, clip, cable");
-  r.Add("reward", &c.reward, "reward that trains: sparse | shaped");
+  r.AddEnum("reward", &c.reward, core::RewardKindNames(), "reward that trains");
   r.Add("seed", &c.seed, "seed of the episodes and the noise");
   r.Add("noise", &c.noise, "std of the Gaussian action noise");
   r.Add("eval", &c.eval, "evaluator: no noise, inserts nothing, reports episodes");
@@ -58,18 +58,23 @@ ActorService::ActorService(bus::Bus& bus, ActorServiceConfig config)
   if (config_.initial_weights) {
     nn::MlpSpec spec;
     spec.sizes.push_back(env_->obs_dim());
-    for (const auto& h : config_.hidden) spec.sizes.push_back(std::stoi(h));
+    spec.sizes.insert(spec.sizes.end(), config_.hidden.begin(), config_.hidden.end());
     spec.sizes.push_back(env_->act_dim());
     spec.output = nn::Activation::kTanh;
-    auto p = std::make_shared<Policy>();
-    p->normalizer = learner::ObservationNormalizer::Identity(env_->obs_dim());
-    p->actor = nn::Mlp(spec, static_cast<uint64_t>(config_.seed) * 2 + 1);
+    auto p = std::make_shared<core::Policy>();
+    p->normalizer = core::ObservationNormalizer::Identity(env_->obs_dim());
+    p->actor = nn::Mlp(spec, DeriveSeed(static_cast<uint64_t>(config_.seed), "initial-weights",
+                                        static_cast<uint64_t>(config_.actor_id)));
+    MutexLock lock(mutex_);
     policy_ = std::move(p);
   }
-  last_ack_progress_ns_ = MonotonicNs();
-  subscriptions_.push_back(bus_.Subscribe<msgs::policy_weights_t>(bus::kPolicyWeights, [this](const auto& m) { OnWeights(m); }));
+  {
+    MutexLock lock(mutex_);
+    last_ack_progress_ns_ = MonotonicNs();
+  }
+  subscriptions_.push_back(bus_.Subscribe<ddpgfd_msgs::policy_weights_t>(bus::kPolicyWeights, [this](const auto& m) { OnWeights(m); }));
   if (!config_.eval) {
-    subscriptions_.push_back(bus_.Subscribe<msgs::transition_ack_t>(bus::kTransitionAck, [this](const auto& a) { OnAck(a); }));
+    subscriptions_.push_back(bus_.Subscribe<ddpgfd_msgs::transition_ack_t>(bus::kTransitionAck, [this](const auto& a) { OnAck(a); }));
   }
 }
 
@@ -77,23 +82,23 @@ ActorService::~ActorService() { subscriptions_.clear(); }
 
 void ActorService::Stop() {
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
 }
 
 int64_t ActorService::policy_version() const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   return policy_ ? policy_->version : -2;
 }
 
-void ActorService::OnWeights(const msgs::policy_weights_t& m) {
-  auto p = std::make_shared<Policy>();
-  const std::string why = FromWeightsMessage(m, env_->obs_dim(), env_->act_dim(), p.get());
-  std::lock_guard lock(mutex_);
-  if (!why.empty()) {
-    if (++weights_rejected_ == 1) spdlog::warn("weights version {} refused: {}", m.version, why);
+void ActorService::OnWeights(const ddpgfd_msgs::policy_weights_t& m) {
+  auto p = std::make_shared<core::Policy>();
+  const Status parsed = msgs::FromWeightsMessage(m, env_->obs_dim(), env_->act_dim(), p.get());
+  MutexLock lock(mutex_);
+  if (!parsed.ok()) {
+    if (++weights_rejected_ == 1) spdlog::warn("weights version {} refused: {}", m.version, parsed.message());
     return;
   }
   if (policy_ && policy_->version >= p->version) return;  // versions only go forward
@@ -103,9 +108,9 @@ void ActorService::OnWeights(const msgs::policy_weights_t& m) {
   wake_.notify_all();
 }
 
-void ActorService::OnAck(const msgs::transition_ack_t& ack) {
+void ActorService::OnAck(const ddpgfd_msgs::transition_ack_t& ack) {
   if (ack.actor_id != config_.actor_id) return;
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (ack.server_id != server_id_) {
     if (server_id_ != 0 && !unacked_.empty()) last_ack_progress_ns_ = 0;  // a new server: resend now
     server_id_ = ack.server_id;
@@ -118,13 +123,13 @@ void ActorService::OnAck(const msgs::transition_ack_t& ack) {
   }
 }
 
-void ActorService::SendBatch(msgs::transition_batch_t batch) {
+void ActorService::SendBatch(ddpgfd_msgs::transition_batch_t batch) {
   batch.seq = next_seq_++;
   batch.utime = NowUtime();
   batch.never_wait = config_.never_wait;
   transitions_sent_ += batch.num_transitions;
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     if (unacked_.empty()) last_ack_progress_ns_ = MonotonicNs();
     unacked_.emplace(batch.seq, batch);
   }
@@ -133,26 +138,28 @@ void ActorService::SendBatch(msgs::transition_batch_t batch) {
 
 void ActorService::ServiceWindow(bool wait) {
   const auto resend_ns = static_cast<int64_t>(config_.resend_after_s * 1e9);
-  std::unique_lock lock(mutex_);
+  MutexLock lock(mutex_);
   while (true) {
     if (!unacked_.empty() && MonotonicNs() - last_ack_progress_ns_ > resend_ns) {
       // No acknowledgement for a while: the replay server may be new. It
       // drops what it already holds, so resending is safe.
-      std::vector<msgs::transition_batch_t> copy;
+      std::vector<ddpgfd_msgs::transition_batch_t> copy;
       for (const auto& [seq, b] : unacked_) copy.push_back(b);
       last_ack_progress_ns_ = MonotonicNs();
-      lock.unlock();
+      lock.Unlock();
       spdlog::info("resending {} unacknowledged batch(es) from seq {}", copy.size(), copy.front().seq);
-      for (const auto& b : copy) batch_pub_.Publish(b);
-      lock.lock();
+      for (const auto& b : copy) {
+        if (Status s = batch_pub_.Publish(b); !s.ok()) spdlog::warn("batch {}: {} (resent later)", b.seq, s.message());
+      }
+      lock.Lock();
     }
     if (!wait || stop_ || unacked_.size() < static_cast<size_t>(config_.max_unacked)) return;
-    wake_.wait_for(lock, std::chrono::milliseconds(100));
+    lock.WaitFor(wake_, std::chrono::milliseconds(100));
   }
 }
 
 void ActorService::PublishStats(double steps_per_s, bool waiting) {
-  msgs::actor_stats_t s{};
+  ddpgfd_msgs::actor_stats_t s{};
   s.utime = NowUtime();
   s.seq = stats_seq_++;
   s.actor_id = config_.actor_id;
@@ -163,7 +170,7 @@ void ActorService::PublishStats(double steps_per_s, bool waiting) {
   s.policy_version = policy_version();
   s.steps_per_s = static_cast<float>(steps_per_s);
   s.waiting = waiting;
-  stats_pub_.Publish(s);
+  stats_pub_.PublishBestEffort(s);
 }
 
 void ActorService::Run() {
@@ -178,29 +185,28 @@ void ActorService::Run() {
   };
   // Wait for weights (unless acting with initial ones).
   {
-    std::unique_lock lock(mutex_);
+    MutexLock lock(mutex_);
     while (!stop_ && !policy_) {
-      wake_.wait_for(lock, std::chrono::milliseconds(100));
-      lock.unlock();
+      lock.WaitFor(wake_, std::chrono::milliseconds(100));
+      lock.Unlock();
       maybe_stats(true);
-      lock.lock();
+      lock.Lock();
     }
     if (stop_) return;
   }
-  std::mt19937_64 rng(static_cast<uint64_t>(config_.seed) * 7919 + 17);
+  const auto seed = static_cast<uint64_t>(config_.seed), id = static_cast<uint64_t>(config_.actor_id);
+  std::mt19937_64 rng(DeriveSeed(seed, "action-noise", id));
   std::normal_distribution<float> noise(0.0f, static_cast<float>(config_.noise));
   const bool noisy = !config_.eval && config_.noise > 0.0;
-  // Episode seeds: disjoint per actor, evaluators apart from training actors.
-  const uint64_t eval_offset = config_.eval ? 3'000'000'000u : 0u;
-  const auto seed = static_cast<uint64_t>(config_.seed), id = static_cast<uint64_t>(config_.actor_id);
-  uint64_t episode_seed = eval_offset + seed * 1'000'003u + id * 100'000'000u;
+  // Episode seeds: a stream per actor, evaluators apart from training actors.
+  uint64_t episode_seed = DeriveSeed(seed, config_.eval ? "eval-episodes" : "episodes", id);
   nn::MlpWorkspace ws;
   std::vector<float> action;
   int64_t eval_version = -3;
   int eval_done = 0;
   while (true) {
     {
-      std::unique_lock lock(mutex_);
+      MutexLock lock(mutex_);
       if (config_.eval) {
         // An evaluator scores each weights version it sees over eval_episodes
         // episodes, then waits for a newer one instead of spinning.
@@ -209,10 +215,10 @@ void ActorService::Run() {
           eval_done = 0;
         }
         while (!stop_ && eval_done >= config_.eval_episodes && policy_->version == eval_version) {
-          wake_.wait_for(lock, std::chrono::milliseconds(100));
-          lock.unlock();
+          lock.WaitFor(wake_, std::chrono::milliseconds(100));
+          lock.Unlock();
           maybe_stats(true);
-          lock.lock();
+          lock.Lock();
         }
         if (policy_->version != eval_version) {
           eval_version = policy_->version;
@@ -224,14 +230,14 @@ void ActorService::Run() {
     }
     if (config_.max_env_steps > 0 && env_steps_ >= config_.max_env_steps) break;
     const auto start = std::chrono::steady_clock::now();
-    Episode episode;
-    std::shared_ptr<const Policy> policy;
+    core::Episode episode;
+    std::shared_ptr<const core::Policy> policy;
     {
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       policy = policy_;  // one version per episode
     }
     auto obs = env_->Reset(episode_seed++);
-    msgs::episode_report_t report{};
+    ddpgfd_msgs::episode_report_t report{};
     report.steps_to_success = -1;
     for (int t = 0; t < env_->max_steps(); ++t) {
       policy->Act(obs, action, ws);
@@ -239,7 +245,7 @@ void ActorService::Run() {
         for (auto& a : action) a = std::clamp(a + noise(rng), -1.0f, 1.0f);
       }
       const auto r = env_->Step(action);
-      const float reward = config_.reward == "sparse" ? r.sparse_reward : r.shaped_reward;
+      const float reward = core::TrainingReward(config_.reward, r.sparse_reward, r.shaped_reward);
       episode.steps.push_back({obs, action, reward, r.shaped_reward});
       report.sparse_return += r.sparse_reward;
       report.shaped_return += r.shaped_reward;
@@ -256,7 +262,7 @@ void ActorService::Run() {
     episode.final_obs = obs;
     const int64_t episode_id = episodes_++;
     if (!config_.eval) {
-      SendBatch(EpisodeToBatch(episode, config_.n_step, static_cast<float>(config_.gamma), false, policy->version,
+      SendBatch(msgs::EpisodeToBatch(episode, config_.n_step, static_cast<float>(config_.gamma), false, policy->version,
                                config_.actor_id, episode_id));
     }
     report.utime = NowUtime();
@@ -265,15 +271,15 @@ void ActorService::Run() {
     report.episode_id = episode_id;
     report.is_eval = config_.eval;
     report.task = config_.task;
-    report.reward = config_.reward;
+    report.reward = std::string(core::Name(config_.reward));
     report.policy_version = policy->version;
     report.steps = static_cast<int32_t>(episode.steps.size());
     report.wall_s = static_cast<float>(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    report_pub_.Publish(report);
+    report_pub_.PublishBestEffort(report);
     if (!config_.eval) {
       bool waiting;
       {
-        std::lock_guard lock(mutex_);
+        MutexLock lock(mutex_);
         waiting = !config_.never_wait && unacked_.size() >= static_cast<size_t>(config_.max_unacked);
       }
       maybe_stats(waiting);
@@ -283,10 +289,10 @@ void ActorService::Run() {
   }
   // Give the replay server a moment to acknowledge the last batches.
   const int64_t deadline = MonotonicNs() + static_cast<int64_t>(config_.resend_after_s * 1e9);
-  std::unique_lock lock(mutex_);
-  while (!unacked_.empty() && MonotonicNs() < deadline) wake_.wait_for(lock, std::chrono::milliseconds(50));
+  MutexLock lock(mutex_);
+  while (!unacked_.empty() && MonotonicNs() < deadline) lock.WaitFor(wake_, std::chrono::milliseconds(50));
   if (!unacked_.empty()) spdlog::warn("stopping with {} unacknowledged batch(es)", unacked_.size());
-  lock.unlock();
+  lock.Unlock();
   PublishStats(0.0, false);
 }
 

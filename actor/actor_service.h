@@ -5,13 +5,14 @@
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
-#include "actor/policy_weights.h"
 #include "common/bus/bus.h"
 #include "common/config/config_registry.h"
+#include "common/mutex.h"
+#include "core/policy.h"
+#include "core/reward_kind.h"
 #include "sim/environment.h"
 
 namespace ddpgfd::actor {
@@ -19,15 +20,15 @@ namespace ddpgfd::actor {
 struct ActorServiceConfig {
   int32_t actor_id = 0;
   std::string task = "slot";
-  std::string reward = "sparse";  // the reward that trains: sparse | shaped
-  int64_t seed = 1;               // episode seeds and noise
+  core::RewardKind reward = core::RewardKind::kSparse;  // the reward that trains
+  int64_t seed = 1;               // base of the episode seeds and the noise (DeriveSeed with actor_id)
   double noise = 0.3;             // std of the Gaussian action noise (evaluator: none)
   bool eval = false;              // evaluator: no noise, inserts nothing, reports only
   int32_t eval_episodes = 20;     // evaluator: episodes per weights version, then it waits for a newer one
   int32_t n_step = 10;
   double gamma = 0.97;
   bool initial_weights = false;   // act before any weights arrive, with untrained ones
-  std::vector<std::string> hidden{"64", "64"};  // their shape (initial_weights)
+  std::vector<int32_t> hidden{64, 64};  // their shape (initial_weights)
   int32_t max_unacked = 8;        // batches in flight before a sim actor waits
   bool never_wait = false;        // robot actor: never waits for the replay (and the rate limiter)
   // Unacknowledged batches are resent at once when a new replay server shows
@@ -54,34 +55,36 @@ class ActorService {
   ActorService(const ActorService&) = delete;
   ActorService& operator=(const ActorService&) = delete;
 
-  void Run();  // until Stop() or max_env_steps
-  void Stop();
+  void Run() EXCLUDES(mutex_);  // until Stop() or max_env_steps
+  void Stop() EXCLUDES(mutex_);
 
   int64_t env_steps() const { return env_steps_.load(); }
   int64_t batches_sent() const { return next_seq_; }
-  int64_t policy_version() const;
+  int64_t policy_version() const EXCLUDES(mutex_);
 
  private:
-  void OnWeights(const ddpgfd_msgs::policy_weights_t& m);
-  void OnAck(const ddpgfd_msgs::transition_ack_t& ack);
-  void SendBatch(ddpgfd_msgs::transition_batch_t batch);
+  void OnWeights(const ddpgfd_msgs::policy_weights_t& m) EXCLUDES(mutex_);
+  void OnAck(const ddpgfd_msgs::transition_ack_t& ack) EXCLUDES(mutex_);
+  void SendBatch(ddpgfd_msgs::transition_batch_t batch) EXCLUDES(mutex_);
   // Waits while max_unacked batches are out (sim actors); resends stale ones.
-  void ServiceWindow(bool wait);
-  void PublishStats(double steps_per_s, bool waiting);
+  void ServiceWindow(bool wait) EXCLUDES(mutex_);
+  void PublishStats(double steps_per_s, bool waiting) EXCLUDES(mutex_);
 
   bus::Bus& bus_;
   ActorServiceConfig config_;
   std::unique_ptr<sim::Environment> env_;
 
-  mutable std::mutex mutex_;
+  // Shared with the bus threads that deliver weights and acks; the rest
+  // belongs to the thread in Run().
+  mutable Mutex mutex_;
   std::condition_variable wake_;
-  bool stop_ = false;
-  std::shared_ptr<const Policy> policy_;       // newest weights
-  std::map<int64_t, ddpgfd_msgs::transition_batch_t> unacked_;  // seq -> batch
-  int64_t acked_through_ = -1;
-  int64_t server_id_ = 0;  // of the replay server that acknowledged last
-  int64_t last_ack_progress_ns_ = 0;
-  int64_t weights_rejected_ = 0;
+  bool stop_ GUARDED_BY(mutex_) = false;
+  std::shared_ptr<const core::Policy> policy_ GUARDED_BY(mutex_);  // newest weights
+  std::map<int64_t, ddpgfd_msgs::transition_batch_t> unacked_ GUARDED_BY(mutex_);  // seq -> batch
+  int64_t acked_through_ GUARDED_BY(mutex_) = -1;
+  int64_t server_id_ GUARDED_BY(mutex_) = 0;  // of the replay server that acknowledged last
+  int64_t last_ack_progress_ns_ GUARDED_BY(mutex_) = 0;
+  int64_t weights_rejected_ GUARDED_BY(mutex_) = 0;
 
   std::atomic<int64_t> env_steps_{0};
   int64_t episodes_ = 0;

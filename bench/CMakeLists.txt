@@ -9,7 +9,7 @@ find_package(benchmark REQUIRED)
 
 add_executable(bench_learner learner/learner_bench.cc)
 ddpgfd_target_options(bench_learner)
-target_link_libraries(bench_learner PRIVATE ddpgfd::learner benchmark::benchmark CLI11::CLI11
+target_link_libraries(bench_learner PRIVATE ddpgfd::learner ddpgfd::replay benchmark::benchmark CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 
 add_executable(bench_replay replay/replay_bench.cc)
@@ -23,5 +23,5 @@ target_link_libraries(bench_sim PRIVATE ddpgfd::sim benchmark::benchmark CLI11::
 
 add_executable(bench_stack stack/stack_bench.cc)
 ddpgfd_target_options(bench_stack)
-target_link_libraries(bench_stack PRIVATE ddpgfd::bus ddpgfd::learner ddpgfd::sim CLI11::CLI11 nlohmann_json::nlohmann_json)
-add_dependencies(bench_stack ddpgfd-replay ddpgfd-learner ddpgfd-actor)
+target_link_libraries(bench_stack PRIVATE ddpgfd::bus ddpgfd::learner ddpgfd::replay ddpgfd::sim ddpgfd::train CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(bench_stack ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor)

@@ -1,5 +1,6 @@
 ddpgfd_add_library(common
-  SOURCES time.cc logging.cc config/config_registry.cc process/child_process.cc
+  SOURCES time.cc logging.cc config/config_registry.cc process/child_process.cc process/signal_wait.cc
+          process/run_service.cc
   DEPS spdlog::spdlog CLI11::CLI11 PkgConfig::TOMLPP Threads::Threads)
 
 ddpgfd_add_library(bus

@@ -34,7 +34,7 @@ void CopyAdam(const nn::LoadedNetwork& from, nn::Adam& to, const std::string& wh
 
 }  // namespace
 
-void SaveCheckpoint(const std::string& dir, const DdpgfdLearner& learner, const ObservationNormalizer& normalizer,
+void SaveCheckpoint(const std::string& dir, const DdpgfdLearner& learner, const core::ObservationNormalizer& normalizer,
                     const CheckpointCounters& counters) {
   fs::create_directories(dir);
   const std::string name = "checkpoint-" + std::to_string(counters.updates) + ".nn";
@@ -56,7 +56,7 @@ void SaveCheckpoint(const std::string& dir, const DdpgfdLearner& learner, const 
 }
 
 std::optional<CheckpointCounters> LoadCheckpoint(const std::string& dir, DdpgfdLearner& learner,
-                                                 ObservationNormalizer& normalizer) {
+                                                 core::ObservationNormalizer& normalizer) {
   const std::string latest_path = dir + "/latest.json";
   if (!fs::exists(latest_path)) return std::nullopt;
   CheckpointCounters c;
@@ -95,7 +95,9 @@ std::optional<CheckpointCounters> LoadCheckpoint(const std::string& dir, DdpgfdL
   take("target_critic", learner.mutable_target_critic());
   CopyAdam(find("actor"), learner.mutable_actor_optimizer(), path + ": actor");
   CopyAdam(find("critic"), learner.mutable_critic_optimizer(), path + ": critic");
-  normalizer = ObservationNormalizer::FromNetwork(find("normalizer").network);
+  auto loaded_normalizer = core::ObservationNormalizer::FromNetwork(find("normalizer").network);
+  if (!loaded_normalizer.ok()) throw StartupError(path + ": " + loaded_normalizer.status().message());
+  normalizer = std::move(loaded_normalizer).value();
   learner.set_updates(c.updates);
   return c;
 }

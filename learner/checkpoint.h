@@ -5,7 +5,7 @@
 #include <string>
 
 #include "learner/ddpgfd_update.h"
-#include "learner/observation_normalizer.h"
+#include "core/observation_normalizer.h"
 
 namespace ddpgfd::learner {
 
@@ -21,14 +21,14 @@ struct CheckpointCounters {
 // DIR/latest.json naming it with the counters. Each file is written to .tmp
 // and renamed, latest.json last, so a crash at any point leaves the previous
 // checkpoint whole; older .nn files are removed after.
-void SaveCheckpoint(const std::string& dir, const DdpgfdLearner& learner, const ObservationNormalizer& normalizer,
+void SaveCheckpoint(const std::string& dir, const DdpgfdLearner& learner, const core::ObservationNormalizer& normalizer,
                     const CheckpointCounters& counters);
 
 // nullopt when DIR holds no checkpoint. Otherwise loads it into `learner`
 // (whose shapes must match) and `normalizer`; throws StartupError naming the
 // file and what is wrong.
 std::optional<CheckpointCounters> LoadCheckpoint(const std::string& dir, DdpgfdLearner& learner,
-                                                 ObservationNormalizer& normalizer);
+                                                 core::ObservationNormalizer& normalizer);
 
 // Weight versions never go back, even past a kill -9 between checkpoints:
 // versions are reserved in blocks in DIR/versions (written before use).

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "common/seed.h"
 
 namespace ddpgfd::learner {
 
@@ -22,12 +23,8 @@ void DdpgfdConfig::Validate() const {
   if (eps_demo < 0.0f) throw StartupError("learner.eps_demo: must be >= 0");
   if (target_period < 1) throw StartupError("learner.target_period: must be >= 1");
   if (!(tau >= 0.0f && tau <= 1.0f)) throw StartupError("learner.tau: must be in [0, 1]");
-  for (int h : actor_hidden) {
-    if (h <= 0) throw StartupError("learner.actor_hidden: sizes must be > 0");
-  }
-  for (int h : critic_hidden) {
-    if (h <= 0) throw StartupError("learner.critic_hidden: sizes must be > 0");
-  }
+  nn::CheckLayerWidths(actor_hidden, "hidden", 0);
+  nn::CheckLayerWidths(critic_hidden, "hidden", 0);
 }
 
 nn::MlpSpec DdpgfdLearner::ActorSpec(const DdpgfdConfig& c) {
@@ -49,24 +46,10 @@ nn::MlpSpec DdpgfdLearner::CriticSpec(const DdpgfdConfig& c) {
   return spec;
 }
 
-void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
-  r.Add("learner.actor_lr", &c.actor_lr, "actor learning rate");
-  r.Add("learner.critic_lr", &c.critic_lr, "critic learning rate");
-  r.Add("learner.gamma", &c.gamma, "discount");
-  r.Add("learner.lambda1", &c.lambda1, "weight of the n-step loss");
-  r.Add("learner.lambda2", &c.lambda2, "L2 regularisation");
-  r.Add("learner.lambda3", &c.lambda3, "weight of |grad_a Q|^2 in the priority");
-  r.Add("learner.eps", &c.eps, "priority epsilon");
-  r.Add("learner.eps_demo", &c.eps_demo, "extra priority of demonstrations");
-  r.Add("learner.target_period", &c.target_period, "N': updates between target replacements");
-  r.Add("learner.tau", &c.tau, "soft target update rate (0: hard every N')");
-  r.Add("learner.critic_layer_norm", &c.critic_layer_norm, "layer norm before each hidden ReLU of the critic");
-}
-
 DdpgfdLearner::DdpgfdLearner(DdpgfdConfig config)
     : config_((config.Validate(), config)),
-      actor_(ActorSpec(config_), config_.seed * 2 + 1),
-      critic_(CriticSpec(config_), config_.seed * 2 + 2),
+      actor_(ActorSpec(config_), DeriveSeed(config_.seed, "actor-init")),
+      critic_(CriticSpec(config_), DeriveSeed(config_.seed, "critic-init")),
       target_actor_(actor_),
       target_critic_(critic_),
       actor_adam_(actor_.params().size(), {config_.actor_lr}),
@@ -82,7 +65,7 @@ void DdpgfdLearner::Act(const float* obs, float* action) {
   for (int i = 0; i < config_.act_dim; ++i) action[i] = out(i, 0);
 }
 
-UpdateMetrics DdpgfdLearner::Update(const replay::TransitionBatch& batch, std::vector<double>* priorities,
+UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vector<double>* priorities,
                                     bool update_actor) {
   const int B = batch.size();
   const int obs = config_.obs_dim, act = config_.act_dim;
@@ -172,7 +155,7 @@ UpdateMetrics DdpgfdLearner::Update(const replay::TransitionBatch& batch, std::v
   return m;
 }
 
-double DdpgfdLearner::BehaviourCloningStep(const replay::TransitionBatch& batch) {
+double DdpgfdLearner::BehaviourCloningStep(const core::TransitionBatch& batch) {
   const int B = batch.size();
   const nn::Matrix& pi = actor_.Forward(batch.s, actor_ws_);
   dpi_ = (pi - batch.a) * (2.0f / static_cast<float>(B));  // d/dpi of mean |pi - a|^2

@@ -4,10 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "common/config/config_registry.h"
 #include "nn/adam.h"
 #include "nn/mlp.h"
-#include "replay_server/transition.h"
+#include "core/transition.h"
 
 namespace ddpgfd::learner {
 
@@ -36,9 +35,6 @@ struct DdpgfdConfig {
   void Validate() const;  // throws StartupError naming the field
 };
 
-// Declares the settings the paper leaves open as learner.* keys (flags and TOML).
-void RegisterDdpgfdConfig(ConfigRegistry& registry, DdpgfdConfig& config);
-
 // Named metrics of one update.
 struct UpdateMetrics {
   double critic_loss = 0;   // L1 + lambda1 Ln + lambda2 L2reg (IS-weighted batch means)
@@ -60,11 +56,11 @@ class DdpgfdLearner {
   // per item: delta_1^2 + lambda3 |grad_a Q(s, pi(s))|^2 + eps (+ eps_demo).
   // update_actor = false steps the critic only (critic pre-training on
   // demonstrations); the priorities still use grad_a Q at pi(s).
-  UpdateMetrics Update(const replay::TransitionBatch& batch, std::vector<double>* priorities, bool update_actor = true);
+  UpdateMetrics Update(const core::TransitionBatch& batch, std::vector<double>* priorities, bool update_actor = true);
 
   // Supervised imitation step (the behaviour-cloning baseline): L2 between
   // pi(s) and the batch actions, + lambda2 L2reg. Returns the loss.
-  double BehaviourCloningStep(const replay::TransitionBatch& batch);
+  double BehaviourCloningStep(const core::TransitionBatch& batch);
 
   // Targets := online networks (after loading or editing parameters).
   void SyncTargets();

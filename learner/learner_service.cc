@@ -6,14 +6,14 @@
 #include <cmath>
 #include <thread>
 
-#include "actor/policy_weights.h"
+#include "msgs/policy_weights.h"
+#include "msgs/sample_message.h"
 #include "common/error.h"
 #include "common/time.h"
 #include "nn/param_file.h"
 
 namespace ddpgfd::learner {
 
-namespace msgs = ::ddpgfd_msgs;
 using Clock = std::chrono::steady_clock;
 
 void LearnerServiceConfig::Validate() const {
@@ -50,7 +50,7 @@ void RegisterLearnerServiceConfig(ConfigRegistry& r, LearnerServiceConfig& c) {
 }
 
 LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, DdpgfdConfig learner_config,
-                               ObservationNormalizer normalizer)
+                               core::ObservationNormalizer normalizer)
     : bus_(bus),
       config_((config.Validate(), std::move(config))),
       learner_(learner_config),
@@ -70,7 +70,7 @@ LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, Ddpgf
     }
   }
   if (config_.pretrain_updates == 0) pretrained_ = true;
-  response_sub_ = bus_.Subscribe<msgs::sample_response_t>(bus::kSampleResponse,
+  response_sub_ = bus_.Subscribe<ddpgfd_msgs::sample_response_t>(bus::kSampleResponse,
                                                             [this](const auto& r) { OnResponse(r); });
 }
 
@@ -78,15 +78,15 @@ LearnerService::~LearnerService() { response_sub_.reset(); }
 
 void LearnerService::Stop() {
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
 }
 
-void LearnerService::OnResponse(const msgs::sample_response_t& response) {
+void LearnerService::OnResponse(const ddpgfd_msgs::sample_response_t& response) {
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     if (in_flight_.find(response.request_id) == in_flight_.end()) return;  // another learner's, or answered twice
     responses_.push_back(response);
   }
@@ -94,7 +94,7 @@ void LearnerService::OnResponse(const msgs::sample_response_t& response) {
 }
 
 void LearnerService::Publish(int64_t request_id, const InFlight& what) {
-  msgs::sample_request_t r{};
+  ddpgfd_msgs::sample_request_t r{};
   r.utime = NowUtime();
   r.seq = request_seq_++;
   r.learner_id = config_.learner_id;
@@ -111,7 +111,7 @@ void LearnerService::SendRequest(bool demos_only, int32_t num_batches) {
   const InFlight what{demos_only, num_batches};
   int64_t id;
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     id = next_request_id_++;
     in_flight_[id] = what;
   }
@@ -121,49 +121,39 @@ void LearnerService::SendRequest(bool demos_only, int32_t num_batches) {
 void LearnerService::ResendInFlight() {
   std::map<int64_t, InFlight> copy;
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     copy = in_flight_;
   }
   for (const auto& [id, what] : copy) Publish(id, what);
 }
 
-bool LearnerService::ToBatch(const msgs::sample_response_t& response, int first, int count) {
+Status LearnerService::ToBatch(const ddpgfd_msgs::sample_response_t& response, int first, int count) {
   const auto& c = learner_.config();
-  batch_.Resize(c.obs_dim, c.act_dim, count);
-  keys_.resize(static_cast<size_t>(count));
-  const auto obs = static_cast<size_t>(c.obs_dim);
-  for (int i = 0; i < count; ++i) {
-    const auto& item = response.items[static_cast<size_t>(first + i)];
-    const auto& t = item.transition;
-    if (t.obs_dim != c.obs_dim || t.act_dim != c.act_dim || !std::isfinite(item.is_weight)) return false;
-    // Columns of the (column-major) batch matrices are contiguous: normalise straight into them.
-    normalizer_.ApplyTo(t.s.data(), obs, batch_.s.col(i).data());
-    normalizer_.ApplyTo(t.s_next.data(), obs, batch_.s_next.col(i).data());
-    normalizer_.ApplyTo(t.s_n.data(), obs, batch_.s_n.col(i).data());
-    for (int k = 0; k < c.act_dim; ++k) batch_.a(k, i) = t.a[static_cast<size_t>(k)];
-    batch_.r[i] = t.r;
-    batch_.n_step_return[i] = t.n_step_return;
-    batch_.gamma_n[i] = t.gamma_n;
-    batch_.done[i] = t.done ? 1.0f : 0.0f;
-    batch_.n_step_done[i] = t.n_step_done ? 1.0f : 0.0f;
-    batch_.is_demo[i] = t.is_demo ? 1.0f : 0.0f;
-    batch_.weight[i] = item.is_weight;
-    keys_[static_cast<size_t>(i)] = {item.key.slot, item.key.generation};
+  if (Status s = msgs::SampleItemsToBatch(response, first, count, c.obs_dim, c.act_dim, &sample_, scratch_); !s.ok()) {
+    return s;
   }
-  return batch_.s.allFinite() && batch_.s_next.allFinite() && batch_.s_n.allFinite() && batch_.a.allFinite() &&
-         batch_.r.allFinite() && batch_.n_step_return.allFinite() && batch_.gamma_n.allFinite();
+  // The 1-step target discounts with this learner's gamma, the n-step one with
+  // the item's gamma^n: both must come from the same gamma.
+  for (int i = 0; i < count; ++i) {
+    if (std::abs(sample_.batch.gamma[i] - c.gamma) > 1e-6f) {
+      return Status::Error(Status::Code::kMismatch, "an item built with gamma " + std::to_string(sample_.batch.gamma[i]) +
+                                                        " where this learner's is " + std::to_string(c.gamma));
+    }
+  }
+  normalizer_.ApplyToBatch(sample_.batch);
+  return Status::Ok();
 }
 
 void LearnerService::PublishWeights() {
   const int64_t version = versions_.Next();
-  auto m = actor::ToWeightsMessage(learner_.actor(), normalizer_, version, learner_.updates());
+  auto m = msgs::ToWeightsMessage(learner_.actor(), normalizer_, version, learner_.updates());
   m.seq = weights_seq_++;
   if (Status s = weights_pub_.Publish(m); !s.ok()) spdlog::warn("weights: {}", s.message());
   version_ = version;
 }
 
 void LearnerService::PublishStats(double updates_per_s, bool pretraining) {
-  msgs::learner_stats_t s{};
+  ddpgfd_msgs::learner_stats_t s{};
   s.utime = NowUtime();
   s.seq = stats_seq_++;
   s.learner_id = config_.learner_id;
@@ -177,10 +167,10 @@ void LearnerService::PublishStats(double updates_per_s, bool pretraining) {
   s.mean_abs_td = static_cast<float>(last_.mean_abs_td);
   s.demo_fraction = static_cast<float>(last_.demo_fraction);
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     s.requests_in_flight = static_cast<int32_t>(in_flight_.size());
   }
-  stats_pub_.Publish(s);
+  stats_pub_.PublishBestEffort(s);
 }
 
 void LearnerService::Checkpoint() {
@@ -192,12 +182,12 @@ void LearnerService::Checkpoint() {
   }
 }
 
-bool LearnerService::Learn(const msgs::sample_response_t& response, const InFlight& what) {
+bool LearnerService::Learn(const ddpgfd_msgs::sample_response_t& response, const InFlight& what) {
   const int batch = config_.batch;
   if (response.num_items != batch * what.num_batches || static_cast<size_t>(response.num_items) != response.items.size()) {
     return false;
   }
-  msgs::priority_update_t u{};
+  ddpgfd_msgs::priority_update_t u{};
   u.learner_id = config_.learner_id;
   u.request_id = response.request_id;
   u.keys.reserve(static_cast<size_t>(response.num_items));
@@ -206,16 +196,19 @@ bool LearnerService::Learn(const msgs::sample_response_t& response, const InFlig
   for (int b = 0; b < what.num_batches; ++b) {
     if (config_.max_updates > 0 && learner_.updates() >= config_.max_updates) break;
     // Minibatches with a non-finite value are skipped; the others still count.
-    if (!ToBatch(response, b * batch, batch)) {
+    if (Status s = ToBatch(response, b * batch, batch); !s.ok()) {
+      if (++bad_batches_ == 1 || (bad_batches_ & (bad_batches_ - 1)) == 0) {
+        spdlog::warn("minibatch skipped ({} so far): {}", bad_batches_, s.message());
+      }
       usable = false;
       continue;
     }
     const bool pretraining = !pretrained_;
-    last_ = learner_.Update(batch_, &priorities_, !(pretraining && config_.pretrain_critic_only));
-    for (size_t i = 0; i < keys_.size(); ++i) {
-      msgs::replay_key_t k{};
-      k.slot = keys_[i].slot;
-      k.generation = keys_[i].generation;
+    last_ = learner_.Update(sample_.batch, &priorities_, !(pretraining && config_.pretrain_critic_only));
+    for (size_t i = 0; i < sample_.keys.size(); ++i) {
+      ddpgfd_msgs::replay_key_t k{};
+      k.slot = sample_.keys[i].slot;
+      k.generation = sample_.keys[i].generation;
       u.keys.push_back(k);
       u.priorities.push_back(static_cast<float>(priorities_[i]));
     }
@@ -232,7 +225,8 @@ bool LearnerService::Learn(const msgs::sample_response_t& response, const InFlig
     u.seq = priority_seq_++;
     u.learner_step = learner_.updates();
     u.num_items = static_cast<int32_t>(u.keys.size());
-    priority_pub_.Publish(u);
+    // A lost update leaves the old priorities: counted (publish_errors), training goes on.
+    priority_pub_.PublishBestEffort(u);
   }
   return usable;
 }
@@ -254,7 +248,7 @@ void LearnerService::Run() {
     // for no more minibatches than it has left.
     std::vector<InFlight> outstanding;
     {
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       for (const auto& [id, what] : in_flight_) outstanding.push_back(what);
     }
     int64_t pretrain_left = pretrained_ ? 0 : config_.pretrain_updates - pretrain_done_;
@@ -268,12 +262,12 @@ void LearnerService::Run() {
         pretrain_left -= batches;
       }
     }
-    msgs::sample_response_t response;
+    ddpgfd_msgs::sample_response_t response;
     InFlight what;
     bool got = false;
     {
-      std::unique_lock lock(mutex_);
-      wake_.wait_for(lock, std::chrono::milliseconds(100), [&] { return stop_ || !responses_.empty(); });
+      MutexLock lock(mutex_);
+      if (!stop_ && responses_.empty()) lock.WaitFor(wake_, std::chrono::milliseconds(100));
       if (stop_) break;
       if (!responses_.empty()) {
         response = std::move(responses_.front());
@@ -289,9 +283,9 @@ void LearnerService::Run() {
     const auto now = Clock::now();
     if (got) {
       last_heard = now;
-      if (response.status == msgs::sample_response_t::STATUS_OK) {
+      if (response.status == ddpgfd_msgs::sample_response_t::STATUS_OK) {
         if (!Learn(response, what)) ++bad_responses_;
-      } else if (response.status == msgs::sample_response_t::STATUS_NOT_ENOUGH_DATA) {
+      } else if (response.status == ddpgfd_msgs::sample_response_t::STATUS_NOT_ENOUGH_DATA) {
         if (!pretrained_ && response.num_demos == 0) {
           spdlog::warn("no demonstrations in the replay: skipping pre-training");
           pretrained_ = true;

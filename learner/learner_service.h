@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <deque>
 #include <map>
-#include <mutex>
 #include <string>
 #include <vector>
 
@@ -13,8 +12,9 @@
 #include "common/config/config_registry.h"
 #include "learner/checkpoint.h"
 #include "learner/ddpgfd_update.h"
-#include "learner/observation_normalizer.h"
-#include "replay_server/prioritized_replay.h"
+#include "common/mutex.h"
+#include "core/observation_normalizer.h"
+#include "core/sampled_batch.h"
 
 namespace ddpgfd::learner {
 
@@ -52,56 +52,59 @@ void RegisterLearnerServiceConfig(ConfigRegistry& registry, LearnerServiceConfig
 class LearnerService {
  public:
   LearnerService(bus::Bus& bus, LearnerServiceConfig config, DdpgfdConfig learner_config,
-                 ObservationNormalizer normalizer);  // throws StartupError
+                 core::ObservationNormalizer normalizer);  // throws StartupError
   ~LearnerService();
   LearnerService(const LearnerService&) = delete;
   LearnerService& operator=(const LearnerService&) = delete;
 
   // Learns until Stop() or max_updates; then checkpoints and writes policy_out.
-  void Run();
-  void Stop();
+  void Run() EXCLUDES(mutex_);
+  void Stop() EXCLUDES(mutex_);
 
   int64_t updates() const { return learner_.updates(); }
   int64_t policy_version() const { return version_.load(); }
   bool resumed() const { return resumed_; }
 
  private:
-  void OnResponse(const ddpgfd_msgs::sample_response_t& response);
+  void OnResponse(const ddpgfd_msgs::sample_response_t& response) EXCLUDES(mutex_);
   struct InFlight {
     bool demos_only = false;
     int32_t num_batches = 1;
   };
-  void SendRequest(bool demos_only, int32_t num_batches);
+  void SendRequest(bool demos_only, int32_t num_batches) EXCLUDES(mutex_);
   void Publish(int64_t request_id, const InFlight& what);
   // Updates on the minibatches of one OK response; false when its items are unusable.
   bool Learn(const ddpgfd_msgs::sample_response_t& response, const InFlight& what);
-  void ResendInFlight();
+  void ResendInFlight() EXCLUDES(mutex_);
   void PublishWeights();
-  void PublishStats(double updates_per_s, bool pretraining);
+  void PublishStats(double updates_per_s, bool pretraining) EXCLUDES(mutex_);
   void Checkpoint();
   // Items [first, first + count) of a response -> a normalised minibatch in
-  // batch_ (their keys in keys_); false when the items are unusable.
-  bool ToBatch(const ddpgfd_msgs::sample_response_t& response, int first, int count);
+  // sample_; an error when the items are unusable (sizes, non-finite values,
+  // built with another gamma than this learner's).
+  Status ToBatch(const ddpgfd_msgs::sample_response_t& response, int first, int count);
 
   bus::Bus& bus_;
   LearnerServiceConfig config_;
   DdpgfdLearner learner_;
-  ObservationNormalizer normalizer_;
+  core::ObservationNormalizer normalizer_;
   VersionReservation versions_;
   std::atomic<int64_t> version_{-1};
   bool pretrained_ = false;
   bool resumed_ = false;
   int64_t pretrain_done_ = 0;
 
-  std::mutex mutex_;
+  // Shared with the bus thread that delivers responses; the rest belongs to
+  // the thread in Run().
+  Mutex mutex_;
   std::condition_variable wake_;
-  bool stop_ = false;
-  std::deque<ddpgfd_msgs::sample_response_t> responses_;
-  std::map<int64_t, InFlight> in_flight_;  // by request id
-  int64_t next_request_id_ = 0;
+  bool stop_ GUARDED_BY(mutex_) = false;
+  std::deque<ddpgfd_msgs::sample_response_t> responses_ GUARDED_BY(mutex_);
+  std::map<int64_t, InFlight> in_flight_ GUARDED_BY(mutex_);  // by request id
+  int64_t next_request_id_ GUARDED_BY(mutex_) = 0;
 
-  replay::TransitionBatch batch_;
-  std::vector<replay::ReplayKey> keys_;
+  core::SampledBatch sample_;
+  core::Transition scratch_;
   std::vector<double> priorities_;
   UpdateMetrics last_;
   bus::Publisher<ddpgfd_msgs::sample_request_t> request_pub_;
@@ -110,6 +113,7 @@ class LearnerService {
   bus::Publisher<ddpgfd_msgs::learner_stats_t> stats_pub_;
   int64_t request_seq_ = 0, priority_seq_ = 0, weights_seq_ = 0, stats_seq_ = 0;
   int64_t bad_responses_ = 0;
+  int64_t bad_batches_ = 0;  // minibatches skipped: unusable items
   bus::Subscription response_sub_;  // last: goes first
 };
 

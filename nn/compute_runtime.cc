@@ -2,13 +2,25 @@
 
 #include <malloc.h>
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include <Eigen/Core>
 
 #include <stdexcept>
 
 namespace ddpgfd::nn {
 
+void FlushDenormalsOnThisThread() {
+#if defined(__SSE__)
+  // MXCSR bit 15: flush-to-zero (results), bit 6: denormals-are-zero (inputs).
+  _mm_setcsr(_mm_getcsr() | 0x8040u);
+#endif
+}
+
 void InitComputeRuntime() {
+  FlushDenormalsOnThisThread();  // per thread: MXCSR is thread state
   static const bool done = [] {
     Eigen::setNbThreads(1);
     // Fixed thresholds (this also turns off glibc's dynamic adjustment):

@@ -2,8 +2,15 @@
 
 namespace ddpgfd::nn {
 
-// Process-wide settings of the network arithmetic, applied once (the first
-// Mlp or SetComputeThreads call does it):
+// Settings of the network arithmetic. Per calling thread, on every call
+// (every Mlp constructor and SetComputeThreads calls it; threads started
+// afterwards, OpenMP's included, inherit it):
+// - denormal floats are flushed to zero (FTZ and DAZ). Weights and Adam
+//   moments that decay towards zero become denormal, and x86 computes with
+//   denormals ~100x slower: with them a slot run's 20,500 updates took 82 s,
+//   with them flushed 6.7 s (2026-12-15), for values below 1.2e-38 that
+//   change no result. PyTorch (set_flush_denormal) and TensorFlow do the same.
+// Process-wide, applied once:
 // - Eigen's products use one thread until SetComputeThreads asks for more
 //   (OpenMP would otherwise take every core, and parallel tests would fight);
 // - glibc malloc keeps freed memory instead of returning it to the kernel:
@@ -11,6 +18,7 @@ namespace ddpgfd::nn {
 //   every product, and trimming/unmapping them made each product page-fault,
 //   halving single-thread GEMM speed (docs/BENCHMARKS.md).
 void InitComputeRuntime();
+void FlushDenormalsOnThisThread();
 
 // Threads Eigen's matrix products use (OpenMP). A process sets it once at
 // start-up (`--threads`).

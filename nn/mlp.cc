@@ -1,5 +1,7 @@
 #include "nn/mlp.h"
 
+#include "common/error.h"
+
 #include "nn/compute_runtime.h"
 
 #include <cmath>
@@ -7,6 +9,13 @@
 #include <stdexcept>
 
 namespace ddpgfd::nn {
+
+void CheckLayerWidths(const std::vector<int>& widths, const std::string& key, size_t min_layers) {
+  if (widths.size() < min_layers) throw StartupError(key + ": at least " + std::to_string(min_layers) + " hidden layer(s)");
+  for (int w : widths) {
+    if (w < 1 || w > 65536) throw StartupError(key + ": width " + std::to_string(w) + " is not in [1, 65536]");
+  }
+}
 
 namespace {
 

@@ -30,6 +30,11 @@ struct MlpSpec {
   }
 };
 
+// The one check of hidden layer widths (`--hidden 256 256`): at least
+// `min_layers` layers (flags: 1; the update's own config also takes a linear
+// network, 0), each in [1, 65536]; throws StartupError naming `key`.
+void CheckLayerWidths(const std::vector<int>& widths, const std::string& key, size_t min_layers = 1);
+
 using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic>;  // column = one sample
 using Vector = Eigen::Matrix<float, Eigen::Dynamic, 1>;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "common/error.h"
@@ -12,6 +13,9 @@ void ReplayConfig::Validate() const {
   if (obs_dim <= 0) throw StartupError("replay.obs_dim: must be > 0");
   if (act_dim <= 0) throw StartupError("replay.act_dim: must be > 0");
   if (capacity < 1) throw StartupError("replay.capacity: must be >= 1");
+  if (capacity + demo_capacity > std::numeric_limits<int>::max()) {
+    throw StartupError("replay.capacity: capacity + demo_capacity must be < 2^31 slots");
+  }
   if (demo_capacity < 0) throw StartupError("replay.demo_capacity: must be >= 0");
   if (!(alpha >= 0.0 && alpha <= 1.0)) throw StartupError("replay.alpha: must be in [0, 1]");
   if (!(initial_priority > 0.0)) throw StartupError("replay.initial_priority: must be > 0");
@@ -23,18 +27,7 @@ PrioritizedReplay::PrioritizedReplay(ReplayConfig config)
       tree_(config_.demo_capacity + config_.capacity),
       generation_(static_cast<size_t>(config_.demo_capacity + config_.capacity), -1),
       max_priority_(config_.initial_priority) {
-  const auto slots = static_cast<size_t>(config_.demo_capacity + config_.capacity);
-  const auto obs = static_cast<size_t>(config_.obs_dim), act = static_cast<size_t>(config_.act_dim);
-  s_.resize(slots * obs);
-  s_next_.resize(slots * obs);
-  s_n_.resize(slots * obs);
-  a_.resize(slots * act);
-  r_.resize(slots);
-  n_step_return_.resize(slots);
-  gamma_n_.resize(slots);
-  done_.resize(slots);
-  n_step_done_.resize(slots);
-  is_demo_.resize(slots);
+  store_.Resize(config_.obs_dim, config_.act_dim, static_cast<int>(config_.demo_capacity + config_.capacity));
 }
 
 ReplayKey PrioritizedReplay::Write(int64_t slot, const Transition& t) {
@@ -43,16 +36,7 @@ ReplayKey PrioritizedReplay::Write(int64_t slot, const Transition& t) {
     throw std::invalid_argument("replay: transition dimensions do not match the replay's");
   }
   const auto i = static_cast<size_t>(slot);
-  std::copy(t.s.begin(), t.s.end(), s_.begin() + static_cast<std::ptrdiff_t>(i * obs));
-  std::copy(t.s_next.begin(), t.s_next.end(), s_next_.begin() + static_cast<std::ptrdiff_t>(i * obs));
-  std::copy(t.s_n.begin(), t.s_n.end(), s_n_.begin() + static_cast<std::ptrdiff_t>(i * obs));
-  std::copy(t.a.begin(), t.a.end(), a_.begin() + static_cast<std::ptrdiff_t>(i * act));
-  r_[i] = t.r;
-  n_step_return_[i] = t.n_step_return;
-  gamma_n_[i] = t.gamma_n;
-  done_[i] = t.done;
-  n_step_done_[i] = t.n_step_done;
-  is_demo_[i] = t.is_demo;
+  store_.Set(static_cast<int>(slot), t);
   ++generation_[i];
   SetPriority(slot, max_priority_);  // new items at the current max priority
   return {slot, generation_[i]};
@@ -84,33 +68,23 @@ ReplayKey PrioritizedReplay::Add(const Transition& t) {
   return key;
 }
 
-void PrioritizedReplay::CopyOut(int64_t slot, int column, TransitionBatch& batch) const {
-  const auto i = static_cast<size_t>(slot);
-  const auto obs = config_.obs_dim, act = config_.act_dim;
-  batch.s.col(column) = Eigen::Map<const nn::Vector>(s_.data() + i * static_cast<size_t>(obs), obs);
-  batch.s_next.col(column) = Eigen::Map<const nn::Vector>(s_next_.data() + i * static_cast<size_t>(obs), obs);
-  batch.s_n.col(column) = Eigen::Map<const nn::Vector>(s_n_.data() + i * static_cast<size_t>(obs), obs);
-  batch.a.col(column) = Eigen::Map<const nn::Vector>(a_.data() + i * static_cast<size_t>(act), act);
-  batch.r[column] = r_[i];
-  batch.n_step_return[column] = n_step_return_[i];
-  batch.gamma_n[column] = gamma_n_[i];
-  batch.done[column] = done_[i];
-  batch.n_step_done[column] = n_step_done_[i];
-  batch.is_demo[column] = is_demo_[i];
+void PrioritizedReplay::CopyOut(int64_t slot, int column, core::TransitionBatch& batch) const {
+  batch.CopyColumn(store_, static_cast<int>(slot), column);
 }
 
 void PrioritizedReplay::Prefetch(int64_t slot) const {
-  const auto i = static_cast<size_t>(slot);
+  const auto c = static_cast<Eigen::Index>(slot);
   const auto obs = static_cast<size_t>(config_.obs_dim);
-  for (const std::vector<float>* v : {&s_, &s_next_, &s_n_}) {
-    const float* row = v->data() + i * obs;
-    for (size_t k = 0; k < obs; k += 16) __builtin_prefetch(row + k);  // 16 floats: one cache line
-    __builtin_prefetch(row + obs - 1);
+  for (const nn::Matrix* m : {&store_.s, &store_.s_next, &store_.s_n}) {
+    const float* column = m->col(c).data();
+    for (size_t k = 0; k < obs; k += 16) __builtin_prefetch(column + k);  // 16 floats: one cache line
+    __builtin_prefetch(column + obs - 1);
   }
-  __builtin_prefetch(a_.data() + i * static_cast<size_t>(config_.act_dim));
-  for (const std::vector<float>* v : {&r_, &n_step_return_, &gamma_n_}) __builtin_prefetch(v->data() + i);
-  for (const std::vector<uint8_t>* v : {&done_, &n_step_done_, &is_demo_}) __builtin_prefetch(v->data() + i);
-  __builtin_prefetch(generation_.data() + i);
+  __builtin_prefetch(store_.a.col(c).data());
+  for (const nn::Vector* v : {&store_.r, &store_.n_step_return, &store_.gamma_n, &store_.done, &store_.n_step_done}) {
+    __builtin_prefetch(v->data() + c);
+  }
+  __builtin_prefetch(generation_.data() + slot);
 }
 
 bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng, ReplaySample& out,

@@ -7,7 +7,8 @@
 #include <vector>
 
 #include "replay_server/sum_tree.h"
-#include "replay_server/transition.h"
+#include "core/sampled_batch.h"
+#include "core/transition.h"
 
 namespace ddpgfd::replay {
 
@@ -24,19 +25,10 @@ struct ReplayConfig {
   void Validate() const;  // throws StartupError naming the field
 };
 
-// Address of an item: a priority update for a slot that has since been
-// overwritten (another generation) is ignored.
-struct ReplayKey {
-  int64_t slot = -1;
-  int64_t generation = -1;
-  bool operator==(const ReplayKey&) const = default;
-};
-
-struct ReplaySample {
-  std::vector<ReplayKey> keys;
-  std::vector<double> probabilities;  // P(i)
-  TransitionBatch batch;              // batch.weight = (N P(i))^-beta / max
-};
+using core::Transition;
+using core::TransitionBatch;
+using ReplayKey = core::ReplayKey;
+using ReplaySample = core::SampledBatch;
 
 struct ReplayCounters {
   int64_t inserted = 0;              // agent transitions
@@ -98,10 +90,8 @@ class PrioritizedReplay {
   double max_priority_;
   int64_t writes_since_rebuild_ = 0;
   ReplayCounters counters_;
-  // Flat storage, slot-major.
-  std::vector<float> s_, a_, s_next_, s_n_;
-  std::vector<float> r_, n_step_return_, gamma_n_;
-  std::vector<uint8_t> done_, n_step_done_, is_demo_;
+  // One column per slot (column-major: each item's rows are contiguous).
+  core::TransitionBatch store_;
   std::vector<double> targets_;  // Sample() scratch
   std::vector<int64_t> slots_;
 };

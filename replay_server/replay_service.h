@@ -5,13 +5,15 @@
 #include <deque>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "common/bus/bus.h"
 #include "common/config/config_registry.h"
+#include "common/mutex.h"
+#include "common/status.h"
+#include "core/reward_kind.h"
 #include "replay_server/prioritized_replay.h"
 #include "replay_server/rate_limiter.h"
 #include "replay_server/replay_log.h"
@@ -23,13 +25,15 @@ struct ReplayServiceConfig {
   std::string task;                // the demonstrations must be of this task ("" any)
   int32_t obs_dim = 0;             // 0: from the demonstrations
   int32_t act_dim = 0;
-  // The demonstrations' n-step fields are rebuilt with these (the actors' n and
-  // gamma) and their reward is the one this run trains on.
+  // The n and gamma this server trains with: the demonstrations' n-step
+  // fields are rebuilt with them, and actors' batches built with others are
+  // refused (and counted). Their reward is the one this run trains on.
   int32_t n_step = 10;
   double gamma = 0.97;
-  std::string reward = "sparse";
+  core::RewardKind reward = core::RewardKind::kSparse;
   int64_t capacity = 1'000'000;  // agent transitions kept (FIFO)
   double alpha = 0.3;
+  int64_t seed = 1;              // the sampler's stream: DeriveSeed(seed, "replay-sampler")
   RateLimiterConfig rate_limiter;
   // Persistence: DIR/transitions.lcmlog (every ingested batch) and
   // DIR/priorities.snapshot (every snapshot_every_s). "" keeps nothing.
@@ -45,9 +49,10 @@ void RegisterReplayServiceConfig(ConfigRegistry& registry, ReplayServiceConfig& 
 struct ReplayServiceCounters {
   int64_t batches_stored = 0;
   int64_t transitions_stored = 0;
-  int64_t duplicate_batches = 0;   // (actor, seq) already held: acknowledged again, not stored
+  int64_t duplicate_batches = 0;     // (actor, seq) already held: acknowledged again, not stored
   int64_t out_of_order_batches = 0;  // a gap before them: the actor resends in order
-  int64_t rejected_batches = 0;    // failed validation (sizes, non-finite values)
+  int64_t rejected_batches = 0;      // failed validation (sizes, non-finite values, n / gamma)
+  int64_t mismatched_batches = 0;    // of those: built with another n or gamma than this server's
   int64_t bad_requests = 0;
   int64_t responses = 0;
   int64_t priority_updates = 0;
@@ -60,6 +65,10 @@ struct ReplayServiceCounters {
 // updates applied; a rate limiter holding the replay ratio; stats on LCM.
 // After kill -9, a new service on the same data_dir holds every batch it had
 // acknowledged (with the snapshot's priorities) and the actors resend the rest.
+//
+// Three threads share the state under mutex_: ingest (replay_ingest.cc),
+// sampling (replay_sampling.cc), stats and snapshots (replay_stats.cc). Each
+// does its slow work (conversion, sampling, disk, publishing) unlocked.
 class ReplayService {
  public:
   ReplayService(bus::Bus& bus, ReplayServiceConfig config);  // throws StartupError
@@ -67,62 +76,68 @@ class ReplayService {
   ReplayService(const ReplayService&) = delete;
   ReplayService& operator=(const ReplayService&) = delete;
 
-  ReplayServiceCounters counters() const;
+  ReplayServiceCounters counters() const EXCLUDES(mutex_);
   int64_t size() const { return replay_->size(); }
   int64_t num_demos() const { return replay_->num_demos(); }
   int64_t restored_batches() const { return restored_batches_; }
   // Next expected seq per actor (what it has acknowledged + 1).
-  std::map<int32_t, int64_t> next_seqs() const;
+  std::map<int32_t, int64_t> next_seqs() const EXCLUDES(mutex_);
 
  private:
   void LoadDemos();
-  void Restore(const ddpgfd_msgs::transition_batch_t& batch);
-  void OnBatch(const ddpgfd_msgs::transition_batch_t& batch);
-  void OnRequest(const ddpgfd_msgs::sample_request_t& request);
-  void OnPriorities(const ddpgfd_msgs::priority_update_t& update);
-  void IngestLoop();
-  void SampleLoop();
-  // Appends one sampled minibatch to a response's items.
-  void AppendItems(const ReplaySample& sample, ddpgfd_msgs::sample_response_t& response) const;
-  void StatsLoop();
-  // Validates and converts; "" or the reason it is refused.
-  std::string Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const;
-  // The acknowledgement of everything stored from `actor_id` (under mutex_);
-  // published outside it.
-  ddpgfd_msgs::transition_ack_t MakeAck(int32_t actor_id);
-  void PublishAck(const ddpgfd_msgs::transition_ack_t& ack);
+  void RestoreFromDisk();
+  void Restore(const ddpgfd_msgs::transition_batch_t& batch) EXCLUDES(mutex_);
+  void OnBatch(const ddpgfd_msgs::transition_batch_t& batch) EXCLUDES(mutex_);
+  void OnRequest(const ddpgfd_msgs::sample_request_t& request) EXCLUDES(mutex_);
+  void OnPriorities(const ddpgfd_msgs::priority_update_t& update) EXCLUDES(mutex_);
+  void IngestLoop() EXCLUDES(mutex_);
+  void SampleLoop() EXCLUDES(mutex_);
+  void StatsLoop() EXCLUDES(mutex_);
+  // Validates and converts (sizes, finiteness, this server's n and gamma, no
+  // demonstrations from actors).
+  Status Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const;
+  // The acknowledgement of everything stored from `actor_id`; published
+  // outside the lock.
+  ddpgfd_msgs::transition_ack_t MakeAck(int32_t actor_id) REQUIRES(mutex_);
+  void PublishAck(const ddpgfd_msgs::transition_ack_t& ack) EXCLUDES(mutex_);
   // Every known actor's acknowledgement again (stats thread), so actors learn
   // of a restarted server (a new server_id) and resend what it lacks.
-  void ReAckAll();
+  void ReAckAll() EXCLUDES(mutex_);
+  ddpgfd_msgs::replay_stats_t MakeStats() REQUIRES(mutex_);
+  void SaveSnapshot() const EXCLUDES(mutex_);
 
   bus::Bus& bus_;
   ReplayServiceConfig config_;
   int64_t server_id_;
-  std::unique_ptr<PrioritizedReplay> replay_;
-  std::unique_ptr<ReplayLog> log_;
+  std::unique_ptr<PrioritizedReplay> replay_;  // thread-safe on its own
+  std::unique_ptr<ReplayLog> log_;             // ingest thread only (and the constructor)
   int64_t restored_batches_ = 0;
 
-  mutable std::mutex mutex_;           // everything below
+  mutable Mutex mutex_;
   // One per loop: a wake-up is a context switch, and in a VM an expensive one.
   std::condition_variable ingest_wake_, sample_wake_, stats_wake_;
-  bool stop_ = false;
-  RateLimiter limiter_;
-  std::deque<ddpgfd_msgs::transition_batch_t> pending_batches_;
-  std::deque<ddpgfd_msgs::sample_request_t> pending_requests_;
-  std::map<int32_t, int64_t> next_seq_;  // per actor
-  ReplayServiceCounters counters_;
-  bool inserts_blocked_ = false, samples_blocked_ = false;
+  bool stop_ GUARDED_BY(mutex_) = false;
+  RateLimiter limiter_ GUARDED_BY(mutex_);
+  std::deque<ddpgfd_msgs::transition_batch_t> pending_batches_ GUARDED_BY(mutex_);
+  std::deque<ddpgfd_msgs::sample_request_t> pending_requests_ GUARDED_BY(mutex_);
+  std::map<int32_t, int64_t> next_seq_ GUARDED_BY(mutex_);  // per actor
+  ReplayServiceCounters counters_ GUARDED_BY(mutex_);
+  bool inserts_blocked_ GUARDED_BY(mutex_) = false;
+  bool samples_blocked_ GUARDED_BY(mutex_) = false;
   // Per agent slot: when its batch was sent (actor's utime), and whether it
   // has been sampled since; latencies of first samplings in this interval.
-  std::vector<int64_t> sent_utime_;
-  std::vector<uint8_t> sampled_once_;
-  std::vector<float> first_sample_latency_ms_;
+  std::vector<int64_t> sent_utime_ GUARDED_BY(mutex_);
+  std::vector<uint8_t> sampled_once_ GUARDED_BY(mutex_);
+  std::vector<float> first_sample_latency_ms_ GUARDED_BY(mutex_);
+  int64_t ack_seq_ GUARDED_BY(mutex_) = 0;
 
+  // Each publisher belongs to one thread (they reuse their buffers).
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::transition_ack_t>> ack_pub_;       // ingest thread
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::sample_response_t>> response_pub_; // sample thread
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::replay_stats_t>> stats_pub_;       // stats thread
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::transition_ack_t>> reack_pub_;     // stats thread
-  int64_t ack_seq_ = 0, response_seq_ = 0, stats_seq_ = 0;
+  int64_t response_seq_ = 0;  // sample thread
+  int64_t stats_seq_ = 0;     // stats thread
   std::thread ingest_thread_, sample_thread_, stats_thread_;
   std::vector<bus::Subscription> subscriptions_;  // last: they go first
 };

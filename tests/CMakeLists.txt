@@ -1,6 +1,6 @@
 add_executable(bus_peer support/bus_peer.cc)
 ddpgfd_target_options(bus_peer)
-target_link_libraries(bus_peer PRIVATE ddpgfd::bus ddpgfd::tools)
+target_link_libraries(bus_peer PRIVATE ddpgfd::bus)
 
 # Unit tests (in-process; those that open LCM/DDS sockets run in a namespace).
 ddpgfd_add_test(message_checks_test SOURCES common/message_checks_test.cc DEPS ddpgfd::lcmtypes)
@@ -41,10 +41,22 @@ set_tests_properties(two_host_test PROPERTIES TIMEOUT 400 LABELS "integration;ne
 ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
 ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.cc DEPS ddpgfd::replay)
 ddpgfd_add_test(replay_persistence_test SOURCES replay/replay_persistence_test.cc DEPS ddpgfd::replay_service)
-ddpgfd_add_test(nstep_test SOURCES actor/nstep_test.cc DEPS ddpgfd::actor)
-ddpgfd_add_test(policy_weights_test SOURCES actor/policy_weights_test.cc DEPS ddpgfd::actor)
+ddpgfd_add_test(same_data_test SOURCES replay/same_data_test.cc DEPS ddpgfd::replay ddpgfd::msgs)
+ddpgfd_add_test(replay_service_test SOURCES replay/replay_service_test.cc DEPS ddpgfd::replay_service ddpgfd::learner_service)
+ddpgfd_add_test(nstep_test SOURCES core/nstep_test.cc DEPS ddpgfd::core)
+ddpgfd_add_test(policy_weights_test SOURCES msgs/policy_weights_test.cc DEPS ddpgfd::msgs)
+ddpgfd_add_test(transition_message_test SOURCES msgs/transition_message_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(ddpgfd_update_test SOURCES learner/ddpgfd_update_test.cc DEPS ddpgfd::learner)
 ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::train TIMEOUT 300 LABELS learning)
 
 ddpgfd_add_test(insertion_env_test SOURCES sim/insertion_env_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)
-ddpgfd_add_test(demo_log_test SOURCES demos/demo_log_test.cc DEPS ddpgfd::demos LABELS sim)
+ddpgfd_add_test(demo_log_test SOURCES msgs/demo_log_test.cc DEPS ddpgfd::demos LABELS sim)
+
+# The architecture: the folder layering table (scripts/check_layers) holds for
+# the tree, the checker fails on planted forbidden includes, and the replay
+# server and learner link no simulator.
+add_test(NAME check_layers COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_layers --root ${PROJECT_SOURCE_DIR})
+add_test(NAME check_layers_test COMMAND ${PROJECT_SOURCE_DIR}/tests/layers/check_layers_test.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME services_link_no_simulator_test
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/layers/services_link_no_simulator_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(check_layers check_layers_test services_link_no_simulator_test PROPERTIES LABELS layers TIMEOUT 60)

@@ -1,9 +1,8 @@
-ddpgfd_add_library(tools SOURCES signal_wait.cc DEPS Threads::Threads)
 add_subdirectory(demos)
 add_subdirectory(train)
 
 ddpgfd_add_executable(ddpgfd SOURCES ddpgfd_main.cc DEPS ddpgfd::train)
-ddpgfd_add_executable(ddpgfd-mirror SOURCES mirror_main.cc DEPS ddpgfd::bus ddpgfd::tools)
+ddpgfd_add_executable(ddpgfd-mirror SOURCES mirror_main.cc DEPS ddpgfd::bus)
 # `ddpgfd train --distributed` starts these.
 add_dependencies(ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor ddpgfd-mirror)
 

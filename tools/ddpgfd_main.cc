@@ -1,6 +1,7 @@
 // ddpgfd: the project's command line. `ddpgfd train ...` trains in one process
 // (or, with --distributed, launches the stack as processes);
-// `ddpgfd demos ...` records demonstrations into a log.
+// `ddpgfd demos ...` records demonstrations into a log; `ddpgfd normalizer`
+// writes a task's observation normaliser for ddpgfd-learner.
 #include <spdlog/spdlog.h>
 
 #include <unistd.h>
@@ -9,10 +10,12 @@
 
 #include "common/error.h"
 #include "common/logging.h"
-#include "tools/demos/demo_log.h"
+#include "common/process/run_service.h"
+#include "msgs/demo_log.h"
 #include "tools/demos/demo_recorder.h"
 #include "tools/train/distributed_trainer.h"
 #include "tools/train/in_process_trainer.h"
+#include "tools/train/task_normalizer.h"
 
 using namespace ddpgfd;
 
@@ -50,24 +53,34 @@ int main(int argc, char** argv) {
   demos_cmd->add_option("--out", demo_out, "the log to write (LCM event log)")->required();
   demos_cmd->add_option("--n-step", demo_n_step, "n of the stored n-step fields (train rebuilds them with its own)")->capture_default_str()->check(CLI::Range(1, 1000));
   demos_cmd->add_option("--gamma", demo_gamma, "discount of the stored n-step fields")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  CLI::App* normalizer_cmd = app.add_subcommand(
+      "normalizer", "write a task's observation normaliser (20 random-action episodes) for ddpgfd-learner --normalizer");
+  std::string normalizer_task = "peg", normalizer_out;
+  normalizer_cmd->add_option("--task", normalizer_task, "task: slot, peg, drive, clip, cable")->capture_default_str();
+  normalizer_cmd->add_option("--out", normalizer_out, "the network file to write")->required();
   if (auto code = ParseCommandLine(app, registry, argc, argv, train_cmd)) return *code;
+  if (normalizer_cmd->parsed()) {
+    return ExitCodeOf([&] {
+      SetupLogging("ddpgfd", "info");
+      train::WriteNormalizer(normalizer_out, train::TaskNormalizer(normalizer_task));
+      std::printf("wrote the %s observation normaliser to %s\n", normalizer_task.c_str(), normalizer_out.c_str());
+      return 0;
+    });
+  }
   if (demos_cmd->parsed()) {
-    try {
+    return ExitCodeOf([&] {
       SetupLogging("ddpgfd", "info");
       const auto set = demos::RecordDemos(demo_task, demo_count, static_cast<uint64_t>(demo_seed));
-      demos::WriteDemoLog(demo_out, set, demo_n_step, demo_gamma);
+      msgs::WriteDemoLog(demo_out, set, demo_n_step, demo_gamma);
       int64_t steps = 0;
       for (const auto& e : set.episodes) steps += static_cast<int64_t>(e.steps.size());
       std::printf("wrote %d %s demonstrations (%d attempts, %.1f steps on average) to %s\n",
                   static_cast<int>(set.episodes.size()), demo_task.c_str(), set.attempts,
                   static_cast<double>(steps) / static_cast<double>(set.episodes.size()), demo_out.c_str());
-    } catch (const StartupError& e) {
-      spdlog::critical("{}", e.what());
-      return 2;
-    }
-    return 0;
+      return 0;
+    });
   }
-  try {
+  return ExitCodeOf([&] {
     SetupLogging("ddpgfd", log_level);
     if (no_demos) config.demos = "0";
     if (config.out.empty()) throw StartupError("--out: an output directory is required");
@@ -95,9 +108,6 @@ int main(int argc, char** argv) {
                 100.0 * result.final_eval.success_rate, config.final_eval_episodes, result.final_eval.mean_return,
                 static_cast<long>(result.updates), result.wall_s);
     std::printf("wrote %s/curve.csv, summary.json, policy.nn, curve.png\n", config.out.c_str());
-  } catch (const StartupError& e) {
-    spdlog::critical("{}", e.what());
-    return 2;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -114,7 +114,7 @@ void Send(bus::Publisher<Payload>& publisher, int32_t bytes, int64_t latency_cou
     m.seq = seq;
     m.utime = NowUtime();
     m.send_mono_ns = MonotonicNs();
-    publisher.Publish(m);
+    publisher.PublishBestEffort(m);
     std::this_thread::sleep_for(std::chrono::microseconds(latency_interval_us));
   }
   for (; seq < latency_count + throughput_count; ++seq) {  // as fast as the bus takes them

@@ -37,8 +37,8 @@ learner::DdpgfdConfig LearnerConfig(const Shape& shape) {
 }
 
 // A fixed random minibatch: a quarter demonstrations, some terminal.
-replay::TransitionBatch RandomBatch(const Shape& shape, uint64_t seed) {
-  replay::TransitionBatch b;
+core::TransitionBatch RandomBatch(const Shape& shape, uint64_t seed) {
+  core::TransitionBatch b;
   b.Resize(shape.obs, shape.act, shape.batch);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);

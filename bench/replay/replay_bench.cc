@@ -16,9 +16,9 @@ using namespace ddpgfd;
 
 namespace {
 
-replay::Transition RandomTransition(int obs, int act, std::mt19937_64& rng) {
+core::Transition RandomTransition(int obs, int act, std::mt19937_64& rng) {
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  replay::Transition t;
+  core::Transition t;
   auto fill = [&](std::vector<float>& v, int n) {
     v.resize(static_cast<size_t>(n));
     for (float& x : v) x = u(rng);
@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   replay::PrioritizedReplay replay(config);
   std::mt19937_64 rng(3);
   // A pool of distinct transitions, inserted round-robin.
-  std::vector<replay::Transition> pool;
+  std::vector<core::Transition> pool;
   for (int i = 0; i < 1024; ++i) pool.push_back(RandomTransition(config.obs_dim, config.act_dim, rng));
   for (int i = 0; i < 1000; ++i) replay.AddDemo(pool[static_cast<size_t>(i)]);
   // Fill to capacity, with spread-out priorities so the tree is not uniform.

@@ -28,17 +28,17 @@
 #include "learner/ddpgfd_update.h"
 #include "replay_server/prioritized_replay.h"
 #include "sim/insertion_env.h"
+#include "tools/train/task_normalizer.h"
 
 using namespace ddpgfd;
 namespace fs = std::filesystem;
-namespace msgs = ::ddpgfd_msgs;
 
 namespace {
 
 struct Watch {
   std::mutex mutex;
-  std::vector<msgs::learner_stats_t> learner;
-  std::vector<msgs::replay_stats_t> replay;
+  std::vector<ddpgfd_msgs::learner_stats_t> learner;
+  std::vector<ddpgfd_msgs::replay_stats_t> replay;
 };
 
 double Median(std::vector<double> v) {
@@ -70,7 +70,7 @@ double InProcessUpdatesPerSecond(int obs, int act, int batch, double seconds) {
   std::mt19937_64 rng(1);
   std::normal_distribution<float> g;
   for (int i = 0; i < 20'000; ++i) {
-    replay::Transition t;
+    core::Transition t;
     for (auto* v : {&t.s, &t.s_next, &t.s_n}) {
       v->resize(static_cast<size_t>(obs));
       for (auto& x : *v) x = g(rng);
@@ -115,13 +115,17 @@ int main(int argc, char** argv) {
   fs::create_directories(dir);
   const std::string replay_bin = bin + "/replay_server/ddpgfd-replay", learner_bin = bin + "/learner/ddpgfd-learner",
                     actor_bin = bin + "/actor/ddpgfd-actor";
+  // The learner links no simulator: each task's normaliser reaches it as a file.
+  const std::string peg_normalizer = (dir / "peg-normalizer.nn").string(), slot_normalizer = (dir / "slot-normalizer.nn").string();
+  train::WriteNormalizer(peg_normalizer, train::TaskNormalizer("peg"));
+  train::WriteNormalizer(slot_normalizer, train::TaskNormalizer("slot"));
   bus::Bus bus{bus::BusConfig{}};
   Watch watch;
-  auto ls = bus.Subscribe<msgs::learner_stats_t>(bus::kLearnerStats, [&](const auto& s) {
+  auto ls = bus.Subscribe<ddpgfd_msgs::learner_stats_t>(bus::kLearnerStats, [&](const auto& s) {
     std::lock_guard lock(watch.mutex);
     watch.learner.push_back(s);
   });
-  auto rs = bus.Subscribe<msgs::replay_stats_t>(bus::kReplayStats, [&](const auto& s) {
+  auto rs = bus.Subscribe<ddpgfd_msgs::replay_stats_t>(bus::kReplayStats, [&](const auto& s) {
     std::lock_guard lock(watch.mutex);
     watch.replay.push_back(s);
   });
@@ -149,7 +153,7 @@ int main(int argc, char** argv) {
                                  "--data_dir", (dir / ("replay-" + std::to_string(rep))).string()},
         (dir / "replay.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
-        std::vector<std::string>{learner_bin, "--task", "peg", "--pretrain_updates", "0", "--batch", std::to_string(kBatch),
+        std::vector<std::string>{learner_bin, "--normalizer", peg_normalizer, "--pretrain_updates", "0", "--batch", std::to_string(kBatch),
                                  "--batches_per_request", std::to_string(batches_per_request), "--log_level", "warn"},
         (dir / "learner.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
@@ -157,8 +161,8 @@ int main(int argc, char** argv) {
         (dir / "actor-0.log").string()));
     window(10.0);
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
-    std::vector<msgs::learner_stats_t> l;
-    std::vector<msgs::replay_stats_t> r;
+    std::vector<ddpgfd_msgs::learner_stats_t> l;
+    std::vector<ddpgfd_msgs::replay_stats_t> r;
     {
       std::lock_guard lock(watch.mutex);
       l = watch.learner;
@@ -200,7 +204,7 @@ int main(int argc, char** argv) {
                                  "--rate_limiter.min_size", "1000", "--log_level", "warn"},
         (dir / "replay-ingest.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
-        std::vector<std::string>{learner_bin, "--task", "slot", "--pretrain_updates", "0", "--log_level", "warn"},
+        std::vector<std::string>{learner_bin, "--normalizer", slot_normalizer, "--pretrain_updates", "0", "--log_level", "warn"},
         (dir / "learner-ingest.log").string()));
     for (int i = 0; i < n; ++i) {
       procs.push_back(std::make_unique<ChildProcess>(
@@ -210,7 +214,7 @@ int main(int argc, char** argv) {
     }
     window(8.0);
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds / 2));
-    std::vector<msgs::replay_stats_t> r;
+    std::vector<ddpgfd_msgs::replay_stats_t> r;
     {
       std::lock_guard lock(watch.mutex);
       r = watch.replay;

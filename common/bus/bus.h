@@ -90,6 +90,16 @@ class Publisher {
     return status;
   }
 
+  // For telemetry and repeats (stats, re-acknowledgements) that the next
+  // message supersedes: a failure is counted in Stats(channel).publish_errors
+  // (as every failed Publish is) and logged at the 1st, 2nd, 4th, ... failure.
+  void PublishBestEffort(const T& message) {
+    if (Status s = Publish(message); !s.ok()) {
+      const int64_t n = ++best_effort_failures_;
+      if ((n & (n - 1)) == 0) spdlog::warn("{} ({} failed so far)", s.message(), n);
+    }
+  }
+
   // See RawWriter::WaitForReaders.
   bool WaitForSubscribers(int32_t count, int64_t timeout_ms) { return writer_->WaitForReaders(count, timeout_ms); }
 
@@ -100,6 +110,7 @@ class Publisher {
   std::unique_ptr<RawWriter> writer_;
   ChannelCounters* counters_;
   std::vector<uint8_t> buffer_;
+  int64_t best_effort_failures_ = 0;
 };
 
 namespace detail {

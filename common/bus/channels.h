@@ -28,28 +28,27 @@
 
 namespace ddpgfd::bus {
 
-namespace msgs = ::ddpgfd_msgs;
 
 // Training data (DDS).
-inline constexpr Channel<msgs::transition_batch_t> kTransitions{"TRANSITIONS"};
-inline constexpr Channel<msgs::transition_ack_t> kTransitionAck{"TRANSITION_ACK"};
-inline constexpr Channel<msgs::sample_request_t> kSampleRequest{"SAMPLE_REQUEST"};
-inline constexpr Channel<msgs::sample_response_t> kSampleResponse{"SAMPLE_RESPONSE"};
-inline constexpr Channel<msgs::priority_update_t> kPriorityUpdate{"PRIORITY_UPDATE"};
-inline constexpr Channel<msgs::policy_weights_t> kPolicyWeights{"POLICY_WEIGHTS"};
+inline constexpr Channel<ddpgfd_msgs::transition_batch_t> kTransitions{"TRANSITIONS"};
+inline constexpr Channel<ddpgfd_msgs::transition_ack_t> kTransitionAck{"TRANSITION_ACK"};
+inline constexpr Channel<ddpgfd_msgs::sample_request_t> kSampleRequest{"SAMPLE_REQUEST"};
+inline constexpr Channel<ddpgfd_msgs::sample_response_t> kSampleResponse{"SAMPLE_RESPONSE"};
+inline constexpr Channel<ddpgfd_msgs::priority_update_t> kPriorityUpdate{"PRIORITY_UPDATE"};
+inline constexpr Channel<ddpgfd_msgs::policy_weights_t> kPolicyWeights{"POLICY_WEIGHTS"};
 // Telemetry (LCM training URL).
-inline constexpr Channel<msgs::episode_report_t> kEpisodeReport{"EPISODE_REPORT"};
-inline constexpr Channel<msgs::learner_stats_t> kLearnerStats{"LEARNER_STATS"};
-inline constexpr Channel<msgs::replay_stats_t> kReplayStats{"REPLAY_STATS"};
-inline constexpr Channel<msgs::actor_stats_t> kActorStats{"ACTOR_STATS"};
+inline constexpr Channel<ddpgfd_msgs::episode_report_t> kEpisodeReport{"EPISODE_REPORT"};
+inline constexpr Channel<ddpgfd_msgs::learner_stats_t> kLearnerStats{"LEARNER_STATS"};
+inline constexpr Channel<ddpgfd_msgs::replay_stats_t> kReplayStats{"REPLAY_STATS"};
+inline constexpr Channel<ddpgfd_msgs::actor_stats_t> kActorStats{"ACTOR_STATS"};
 // Robot loop (LCM robot URL).
-inline constexpr Channel<msgs::robot_state_t> kRobotState{"ROBOT_STATE"};
-inline constexpr Channel<msgs::robot_command_t> kRobotCommand{"ROBOT_COMMAND"};
-inline constexpr Channel<msgs::agent_command_t> kAgentCommand{"AGENT_COMMAND"};
-inline constexpr Channel<msgs::safety_status_t> kSafetyStatus{"SAFETY_STATUS"};
+inline constexpr Channel<ddpgfd_msgs::robot_state_t> kRobotState{"ROBOT_STATE"};
+inline constexpr Channel<ddpgfd_msgs::robot_command_t> kRobotCommand{"ROBOT_COMMAND"};
+inline constexpr Channel<ddpgfd_msgs::agent_command_t> kAgentCommand{"AGENT_COMMAND"};
+inline constexpr Channel<ddpgfd_msgs::safety_status_t> kSafetyStatus{"SAFETY_STATUS"};
 // The bus benchmark, one channel per bus.
-inline constexpr Channel<msgs::bench_payload_t> kBenchLcm{"BENCH_LCM"};
-inline constexpr Channel<msgs::bench_payload_t> kBenchDds{"BENCH_DDS"};
+inline constexpr Channel<ddpgfd_msgs::bench_payload_t> kBenchLcm{"BENCH_LCM"};
+inline constexpr Channel<ddpgfd_msgs::bench_payload_t> kBenchDds{"BENCH_DDS"};
 
 class ChannelTable {
  public:

@@ -109,9 +109,13 @@ void ConfigRegistry::LoadFile(const std::string& path) {
             }
             std::vector<std::string> items;
             for (const auto& item : *array) {
-              const auto s = item.value<std::string>();
-              if (!s) throw StartupError(where + ": expected a list of strings");
-              items.push_back(*s);
+              if (const auto s = item.value_exact<std::string>()) {
+                items.push_back(*s);
+              } else if (const auto i = item.value_exact<int64_t>()) {
+                items.push_back(std::to_string(*i));  // a list of integers (layer widths)
+              } else {
+                throw StartupError(where + ": expected a list of strings or integers");
+              }
             }
             field->second.set_list(items, where);
             continue;

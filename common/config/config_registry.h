@@ -8,6 +8,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -29,9 +31,16 @@ bool ConfigAsBool(const ConfigValue& value, const std::string& key);
 // Unknown keys and values of the wrong type fail with a StartupError naming the key.
 class ConfigRegistry {
  public:
-  // T: std::string, bool, int32_t, int64_t, float, double or std::vector<std::string>.
+  // T: std::string, bool, int32_t, int64_t, float, double, std::vector<std::string> or
+  // std::vector<int32_t> (layer widths: parsed and range-checked here, once).
   template <typename T>
   void Add(const std::string& key, T* field, const std::string& help);
+
+  // An enumeration: the value is one of `names` (e.g. "sparse" | "shaped"),
+  // parsed once at start-up; anything else fails naming the key and the choices.
+  template <typename E>
+  void AddEnum(const std::string& key, E* field, const std::vector<std::pair<std::string_view, E>>& names,
+               const std::string& help);
 
   // A table of free-form entries, e.g. prefix "channels": file keys
   // `channels.NAME.field = value` and repeated flags `--channels NAME.field=value`

@@ -27,7 +27,6 @@ namespace ddpgfd {
 namespace {
 
 namespace fs = std::filesystem;
-namespace msgs = ::ddpgfd_msgs;
 using Args = std::vector<std::string>;
 
 const std::string kBin = DDPGFD_BINARY_DIR;
@@ -59,6 +58,8 @@ class Stack : public ::testing::Test {
     ChildProcess demos({kBin + "/tools/ddpgfd", "demos", "--task", "slot", "--count", "10", "--seed", "1", "--out",
                         Path("demos.lcmlog")});
     ASSERT_EQ(demos.Wait(60000), 0);
+    ChildProcess normalizer({kBin + "/tools/ddpgfd", "normalizer", "--task", "slot", "--out", Path("normalizer.nn")});
+    ASSERT_EQ(normalizer.Wait(60000), 0);
   }
   void TearDown() override {
     processes_.clear();  // SIGKILL what is left
@@ -77,7 +78,7 @@ class Stack : public ::testing::Test {
     return Start("replay", a);
   }
   ChildProcess& StartLearner(const Args& extra = {}) {
-    Args a{kBin + "/learner/ddpgfd-learner", "--task", "slot", "--checkpoint_dir", Path("checkpoints"),
+    Args a{kBin + "/learner/ddpgfd-learner", "--normalizer", Path("normalizer.nn"), "--checkpoint_dir", Path("checkpoints"),
            "--policy_out", Path("policy.nn")};
     a.insert(a.end(), extra.begin(), extra.end());
     return Start("learner", a);
@@ -106,7 +107,7 @@ std::map<int32_t, std::map<int64_t, int>> LoggedBatches(const std::string& path,
   lcm_eventlog_t* log = lcm_eventlog_create(path.c_str(), "r");
   if (log == nullptr) return out;
   while (lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log)) {
-    msgs::transition_batch_t b;
+    ddpgfd_msgs::transition_batch_t b;
     if (b.decode(e->data, 0, e->datalen) >= 0) {
       if (out[b.actor_id].count(b.seq)) ++*duplicates;
       out[b.actor_id][b.seq] = b.num_transitions;
@@ -150,7 +151,7 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
 
 TEST_F(Stack, ReplayRatioStaysWithinTolerance) {
   bus::Bus bus{bus::BusConfig{}};
-  testing::Inbox<msgs::replay_stats_t> stats;
+  testing::Inbox<ddpgfd_msgs::replay_stats_t> stats;
   auto sub = bus.Subscribe(bus::kReplayStats, stats.Handler());
   StartReplay({"--rate_limiter.replay_ratio", "8", "--rate_limiter.tolerance", "0.1", "--rate_limiter.min_size", "200"});
   StartLearner();
@@ -168,7 +169,7 @@ TEST_F(Stack, ReplayRatioStaysWithinTolerance) {
 
 TEST_F(Stack, ReplayKilledAndRestartedLosesNothing) {
   bus::Bus bus{bus::BusConfig{}};
-  testing::Inbox<msgs::replay_stats_t> stats;
+  testing::Inbox<ddpgfd_msgs::replay_stats_t> stats;
   auto sub = bus.Subscribe(bus::kReplayStats, stats.Handler());
   StartReplay();
   StartLearner();
@@ -209,8 +210,8 @@ TEST_F(Stack, ReplayKilledAndRestartedLosesNothing) {
 
 TEST_F(Stack, LearnerKilledResumesAndVersionsNeverGoBack) {
   bus::Bus bus{bus::BusConfig{}};
-  testing::Inbox<msgs::policy_weights_t> weights;
-  testing::Inbox<msgs::learner_stats_t> stats;
+  testing::Inbox<ddpgfd_msgs::policy_weights_t> weights;
+  testing::Inbox<ddpgfd_msgs::learner_stats_t> stats;
   auto w_sub = bus.Subscribe(bus::kPolicyWeights, weights.Handler());
   auto s_sub = bus.Subscribe(bus::kLearnerStats, stats.Handler());
   StartReplay();
@@ -251,15 +252,15 @@ TEST_F(Stack, LateActorGetsTheWeightsWithinASecond) {
 // the lot; pre-training asks for exactly the updates it has left.
 TEST_F(Stack, SeveralMinibatchesPerRequest) {
   bus::Bus bus{bus::BusConfig{}};
-  testing::Inbox<msgs::priority_update_t> priorities;
-  testing::Inbox<msgs::sample_response_t> responses;
+  testing::Inbox<ddpgfd_msgs::priority_update_t> priorities;
+  testing::Inbox<ddpgfd_msgs::sample_response_t> responses;
   auto psub = bus.Subscribe(bus::kPriorityUpdate, priorities.Handler());
   auto rsub = bus.Subscribe(bus::kSampleResponse, responses.Handler());
   StartReplay();
   StartLearner({"--batch", "32", "--batches_per_request", "4", "--pretrain_updates", "10"});
   StartActor(0);
   ASSERT_GE(priorities.WaitFor(30, 60000), 30u);
-  std::vector<msgs::priority_update_t> updates;
+  std::vector<ddpgfd_msgs::priority_update_t> updates;
   for (const auto& u : priorities.Messages()) {
     if (u.learner_id == 0) updates.push_back(u);
   }
@@ -279,17 +280,17 @@ TEST_F(Stack, SeveralMinibatchesPerRequest) {
   EXPECT_TRUE(pretraining_ended_at_10) << "pre-training did not stop at exactly 10 updates";
 
   auto requests = bus.MakePublisher(bus::kSampleRequest);
-  auto ask = [&](int64_t id, int32_t batch_size, int32_t num_batches) -> std::optional<msgs::sample_response_t> {
-    msgs::sample_request_t r{};
+  auto ask = [&](int64_t id, int32_t batch_size, int32_t num_batches) -> std::optional<ddpgfd_msgs::sample_response_t> {
+    ddpgfd_msgs::sample_request_t r{};
     r.learner_id = 99;
     r.request_id = id;
     r.batch_size = batch_size;
     r.num_batches = num_batches;
     r.beta = 1.0f;
-    std::optional<msgs::sample_response_t> answer;
+    std::optional<ddpgfd_msgs::sample_response_t> answer;
     const bool got = testing::Eventually(
         [&] {
-          requests.Publish(r);  // again while unanswered: the server ignores copies it still queues
+          requests.PublishBestEffort(r);  // again while unanswered: the server ignores copies it still queues
           for (const auto& m : responses.Messages()) {
             if (m.request_id == id) answer = m;
           }
@@ -300,24 +301,31 @@ TEST_F(Stack, SeveralMinibatchesPerRequest) {
   };
   const auto three = ask(int64_t{1} << 40, 16, 3);
   ASSERT_TRUE(three.has_value());
-  EXPECT_EQ(three->status, int8_t{msgs::sample_response_t::STATUS_OK});
+  EXPECT_EQ(three->status, int8_t{ddpgfd_msgs::sample_response_t::STATUS_OK});
   EXPECT_EQ(three->num_items, 48);
   for (const auto& item : three->items) EXPECT_GT(item.is_weight, 0.0f);
-  for (const int32_t bad : {0, 65}) {
-    const auto refused = ask((int64_t{1} << 40) + 1 + bad, 16, bad);
+  // num_batches 0 asks only for the sizes the server holds (slot: 2 and 2).
+  const auto sizes = ask((int64_t{1} << 40) + 50, 16, 0);
+  ASSERT_TRUE(sizes.has_value());
+  EXPECT_EQ(sizes->status, int8_t{ddpgfd_msgs::sample_response_t::STATUS_OK});
+  EXPECT_EQ(sizes->num_items, 0);
+  EXPECT_EQ(sizes->obs_dim, 2);
+  EXPECT_EQ(sizes->act_dim, 2);
+  for (const int32_t bad : {-1, 65}) {
+    const auto refused = ask((int64_t{1} << 40) + 200 + bad, 16, bad);
     ASSERT_TRUE(refused.has_value()) << bad;
-    EXPECT_EQ(refused->status, int8_t{msgs::sample_response_t::STATUS_BAD_REQUEST}) << bad;
+    EXPECT_EQ(refused->status, int8_t{ddpgfd_msgs::sample_response_t::STATUS_BAD_REQUEST}) << bad;
     EXPECT_EQ(refused->num_items, 0);
   }
   const auto too_many_items = ask((int64_t{1} << 40) + 100, 2048, 64);  // 131,072 items > 65,536
   ASSERT_TRUE(too_many_items.has_value());
-  EXPECT_EQ(too_many_items->status, int8_t{msgs::sample_response_t::STATUS_BAD_REQUEST});
+  EXPECT_EQ(too_many_items->status, int8_t{ddpgfd_msgs::sample_response_t::STATUS_BAD_REQUEST});
 }
 
 TEST_F(Stack, MalformedMessagesAreDroppedAndCounted) {
   bus::Bus bus{bus::BusConfig{}};
-  testing::Inbox<msgs::replay_stats_t> stats;
-  testing::Inbox<msgs::learner_stats_t> learner_stats;
+  testing::Inbox<ddpgfd_msgs::replay_stats_t> stats;
+  testing::Inbox<ddpgfd_msgs::learner_stats_t> learner_stats;
   auto sub = bus.Subscribe(bus::kReplayStats, stats.Handler());
   auto lsub = bus.Subscribe(bus::kLearnerStats, learner_stats.Handler());
   const Args small{"--channels", "TRANSITIONS.max_message_bytes=4000000", "--channels",
@@ -330,10 +338,10 @@ TEST_F(Stack, MalformedMessagesAreDroppedAndCounted) {
   std::vector<uint8_t> too_short{1, 2, 3};
   std::vector<uint8_t> wrong_fingerprint(64, 0xAB);
   std::vector<uint8_t> oversized(5'000'000, 0);
-  msgs::transition_batch_t nan_batch{};
+  ddpgfd_msgs::transition_batch_t nan_batch{};
   nan_batch.actor_id = 99;
   nan_batch.num_transitions = 1;
-  msgs::transition_t t{};
+  ddpgfd_msgs::transition_t t{};
   t.obs_dim = 2;
   t.act_dim = 2;
   t.s = {NAN, 0};
@@ -343,11 +351,11 @@ TEST_F(Stack, MalformedMessagesAreDroppedAndCounted) {
   t.n = 1;
   t.gamma_n = 0.9f;
   nan_batch.transitions = {t};
-  msgs::priority_update_t nan_update{};
+  ddpgfd_msgs::priority_update_t nan_update{};
   nan_update.num_items = 1;
   nan_update.keys.resize(1);
   nan_update.priorities = {NAN};
-  msgs::sample_request_t bad_request{};
+  ddpgfd_msgs::sample_request_t bad_request{};
   bad_request.request_id = 12345;
   bad_request.batch_size = -5;
   auto encode = [](const auto& m) {
@@ -359,11 +367,13 @@ TEST_F(Stack, MalformedMessagesAreDroppedAndCounted) {
                               "SAMPLE_RESPONSE"}) {
     auto writer = bus.CreateRawWriter(bus.channels().Get(channel));
     writer->WaitForReaders(1, 5000);
-    for (const std::vector<uint8_t>* payload : {&too_short, &wrong_fingerprint, &oversized}) writer->Write(*payload);
+    for (const std::vector<uint8_t>* payload : {&too_short, &wrong_fingerprint, &oversized}) {
+      ASSERT_TRUE(writer->Write(*payload).ok());
+    }
   }
-  bus.CreateRawWriter(bus.channels().Get("TRANSITIONS"))->Write(encode(nan_batch));
-  bus.CreateRawWriter(bus.channels().Get("PRIORITY_UPDATE"))->Write(encode(nan_update));
-  bus.CreateRawWriter(bus.channels().Get("SAMPLE_REQUEST"))->Write(encode(bad_request));
+  ASSERT_TRUE(bus.CreateRawWriter(bus.channels().Get("TRANSITIONS"))->Write(encode(nan_batch)).ok());
+  ASSERT_TRUE(bus.CreateRawWriter(bus.channels().Get("PRIORITY_UPDATE"))->Write(encode(nan_update)).ok());
+  ASSERT_TRUE(bus.CreateRawWriter(bus.channels().Get("SAMPLE_REQUEST"))->Write(encode(bad_request)).ok());
   // Counted, and nothing crashed or stalled: the learner keeps learning.
   const size_t seen = stats.Messages().size();
   ASSERT_GE(stats.WaitFor(seen + 4, 30000), seen + 4);

@@ -53,12 +53,13 @@ XML
 done
 bus=(--bus.lcm_training_url "udpm://239.255.76.68:7668?ttl=1" --bus.lcm_robot_url "udpm://239.255.76.67:7667?ttl=1")
 "$build/tools/ddpgfd" demos --task slot --count 10 --seed 1 --out "$dir/demos.lcmlog" > /dev/null
+"$build/tools/ddpgfd" normalizer --task slot --out "$dir/normalizer.nn" > /dev/null
 in_b() { exec ip netns exec "$ns_b" env CYCLONEDDS_URI="file://$dir/b.xml" "$@"; }
 in_a() { exec ip netns exec "$ns_a" env CYCLONEDDS_URI="file://$dir/a.xml" "$@"; }
 in_b "$build/replay_server/ddpgfd-replay" --demos "$dir/demos.lcmlog" --n_step 10 --gamma 0.97 \
   --rate_limiter.replay_ratio 10 --rate_limiter.min_size 64 --data_dir "$dir/replay" "${bus[@]}" > "$dir/replay.log" 2>&1 &
 pids+=($!); replay=$!
-in_b "$build/learner/ddpgfd-learner" --task slot "${bus[@]}" > "$dir/learner.log" 2>&1 &
+in_b "$build/learner/ddpgfd-learner" --normalizer "$dir/normalizer.nn" "${bus[@]}" > "$dir/learner.log" 2>&1 &
 pids+=($!); learner=$!
 actors=()
 for i in 0 1; do

@@ -35,8 +35,8 @@ void SetHandParams(DdpgfdLearner& l) {
   l.SyncTargets();
 }
 
-replay::TransitionBatch HandBatch() {
-  replay::TransitionBatch b;
+core::TransitionBatch HandBatch() {
+  core::TransitionBatch b;
   b.Resize(1, 1, 2);
   // item 0: a demonstration mid-episode; item 1: an agent step that reached the goal.
   b.s << 1.0f, -1.0f;

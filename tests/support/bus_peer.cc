@@ -12,7 +12,7 @@
 #include "common/bus/bus.h"
 #include "common/time.h"
 #include "tests/support/payload_hash.h"
-#include "tools/signal_wait.h"
+#include "common/process/signal_wait.h"
 
 using namespace ddpgfd;
 

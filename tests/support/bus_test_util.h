@@ -64,7 +64,7 @@ inline bool WaitUntilLive(bus::Bus& bus, int64_t timeout_ms = 5000) {
   ddpgfd_msgs::bench_payload_t m{};
   const int64_t deadline = MonotonicNs() + timeout_ms * 1'000'000;
   while (!got && MonotonicNs() < deadline) {
-    publisher.Publish(m);
+    publisher.PublishBestEffort(m);  // repeated until heard
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return got;

@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "nn/param_file.h"
-#include "tools/demos/demo_log.h"
+#include "msgs/demo_log.h"
 #include "tools/demos/demo_recorder.h"
 #include "tools/train/in_process_trainer.h"
 
@@ -42,7 +42,7 @@ TEST(LearnsSlot, DdpgfdSucceedsAndDdpgDoesNot) {
 
 TEST(LearnsSlot, BehaviourCloningBaselineRunsOnTheSameDemos) {
   TrainConfig bc = Budget();
-  bc.algo = "bc";
+  bc.algo = Algo::kBc;
   bc.env_steps = 100;
   const TrainResult r = Train(bc);
   EXPECT_EQ(r.env_steps, 0);  // BC never acts while it learns
@@ -78,7 +78,7 @@ TEST(LearnsSlot, TrainingFromADemonstrationLogEqualsRecordingInProcess) {
   in_process.eval_every = 100;
   in_process.demos = "10";
   // What Train records for seed 1, stored with other n-step settings.
-  demos::WriteDemoLog(log, demos::RecordDemos("slot", 10, 1), 3, 0.5f);
+  msgs::WriteDemoLog(log, demos::RecordDemos("slot", 10, 1), 3, 0.5f);
   TrainConfig from_log = in_process;
   from_log.demos = log;
   const TrainResult a = Train(in_process);
@@ -132,7 +132,7 @@ TEST(LearnsSlot, PolicyFileCarriesTheObservationNormalizer) {
   TrainConfig c = Budget();
   c.env_steps = 50;
   c.eval_every = 50;
-  c.hidden = {"32", "16"};
+  c.hidden = {32, 16};
   c.out = ::testing::TempDir() + "/ddpgfd_train_norm";
   Train(c);
   const auto networks = nn::LoadNetworks(c.out + "/policy.nn");
@@ -144,19 +144,28 @@ TEST(LearnsSlot, PolicyFileCarriesTheObservationNormalizer) {
 }
 
 TEST(LearnsSlot, BadConfigNamesTheFlag) {
-  TrainConfig c = Budget();
-  c.reward = "dense";
-  try {
-    Train(c);
-    FAIL();
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("--reward"), std::string::npos);
+  {
+    // Enumerations are parsed once, from the flag: an unknown name is refused there.
+    TrainConfig c = Budget();
+    ConfigRegistry registry;
+    RegisterTrainConfig(registry, c);
+    CLI::App app;
+    registry.AddToCli(app);
+    const char* argv[] = {"ddpgfd", "--reward", "dense"};
+    app.parse(3, argv);
+    try {
+      registry.ApplyParsedCli();
+      FAIL();
+    } catch (const StartupError& e) {
+      EXPECT_NE(std::string(e.what()).find("--reward"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("sparse | shaped"), std::string::npos) << e.what();
+    }
   }
   for (const auto& [field, expect] : std::vector<std::pair<std::string, std::string>>{
            {"demos", "--demos"}, {"hidden", "--hidden"}}) {
     TrainConfig bad = Budget();
     if (field == "demos") bad.demos = "/no/such/demos.lcmlog";
-    if (field == "hidden") bad.hidden = {"64", "x"};
+    if (field == "hidden") bad.hidden = {64, 0};
     try {
       Train(bad);
       ADD_FAILURE() << field;

@@ -11,8 +11,8 @@ namespace {
 
 // Runs `act` in `env` from `obs` until the episode ends.
 template <typename Act>
-actor::Episode RunEpisode(sim::Environment& env, std::vector<float> obs, Act&& act, bool* success) {
-  actor::Episode episode;
+core::Episode RunEpisode(sim::Environment& env, std::vector<float> obs, Act&& act, bool* success) {
+  core::Episode episode;
   *success = false;
   for (int t = 0; t < env.max_steps(); ++t) {
     const auto a = act(obs);
@@ -31,8 +31,8 @@ actor::Episode RunEpisode(sim::Environment& env, std::vector<float> obs, Act&& a
 
 }  // namespace
 
-DemoSet RecordDemos(const std::string& task, int count, uint64_t seed) {
-  DemoSet set;
+core::DemoSet RecordDemos(const std::string& task, int count, uint64_t seed) {
+  core::DemoSet set;
   set.task = task;
   auto env = sim::MakeEnvironment(task);
   auto demonstrator = sim::MakeDemonstrator(task);
@@ -51,7 +51,7 @@ DemoSet RecordDemos(const std::string& task, int count, uint64_t seed) {
   return set;
 }
 
-actor::Episode EpisodeFromTrajectory(const std::string& task, const std::vector<std::array<double, 7>>& trajectory,
+core::Episode EpisodeFromTrajectory(const std::string& task, const std::vector<std::array<double, 7>>& trajectory,
                                      uint64_t reset_seed) {
   if (trajectory.empty()) throw StartupError("demos: empty trajectory");
   sim::InsertionEnv env(sim::GetInsertionTask(task));

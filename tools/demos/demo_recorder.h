@@ -1,24 +1,24 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "tools/demos/demo_set.h"
+#include "core/demo_set.h"
 
 namespace ddpgfd::demos {
-
 
 // Runs the task's scripted demonstrator until `count` episodes succeeded (as a
 // person discards a failed demonstration), from seeds derived from `seed`;
 // gives up after 3 * count attempts with a StartupError.
-DemoSet RecordDemos(const std::string& task, int count, uint64_t seed);
+core::DemoSet RecordDemos(const std::string& task, int count, uint64_t seed);
 
 // The episode of a joint trajectory (one point per control step) executed
 // through the task's P-controller (sim::TrajectoryFollower) from `reset_seed`'s
 // socket pose, the arm starting at the trajectory's first point. This is the
 // path a trajectory recorded on the robot takes.
-actor::Episode EpisodeFromTrajectory(const std::string& task, const std::vector<std::array<double, 7>>& trajectory,
+core::Episode EpisodeFromTrajectory(const std::string& task, const std::vector<std::array<double, 7>>& trajectory,
                                      uint64_t reset_seed);
 
 }  // namespace ddpgfd::demos

@@ -13,21 +13,21 @@
 #include <mutex>
 #include <thread>
 
-#include "actor/policy_weights.h"
+#include "core/policy.h"
 #include "common/bus/bus.h"
 #include "common/error.h"
 #include "common/process/child_process.h"
-#include "learner/observation_normalizer.h"
+#include "core/observation_normalizer.h"
 #include "nn/param_file.h"
+#include "tools/train/task_normalizer.h"
 #include "sim/environment.h"
-#include "tools/demos/demo_log.h"
+#include "msgs/demo_log.h"
 #include "tools/demos/demo_recorder.h"
 #include "tools/train/train_outputs.h"
 
 namespace ddpgfd::train {
 
 namespace fs = std::filesystem;
-namespace msgs = ::ddpgfd_msgs;
 
 namespace {
 
@@ -53,7 +53,7 @@ struct StackView {
   int64_t learner_step = 0, policy_version = -1;
   double updates_per_s = 0, replay_ratio = 0;
   int64_t replay_size = 0;
-  std::deque<msgs::episode_report_t> eval_reports;  // newest last
+  std::deque<ddpgfd_msgs::episode_report_t> eval_reports;  // newest last
   int64_t eval_total = 0;
   int64_t train_episodes = 0, train_successes = 0;
 
@@ -83,7 +83,7 @@ void StopChild(ChildProcess& child, const std::string& name, int64_t timeout_ms)
 TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions& options,
                              const std::function<void(const std::string&)>& progress) {
   config.Validate();
-  if (config.algo != "ddpgfd") throw StartupError("--distributed: trains ddpgfd (DDPG with --no-demos); --algo bc runs in one process");
+  if (config.algo != Algo::kDdpgfd) throw StartupError("--distributed: trains ddpgfd (DDPG with --no-demos); --algo bc runs in one process");
   if (options.actors < 1 || options.actors > 256) throw StartupError("--actors: must be in [1, 256]");
   if (config.out.empty()) throw StartupError("--out: an output directory is required");
   const auto start = std::chrono::steady_clock::now();
@@ -94,14 +94,14 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   TrainResult result;
   std::string demo_log;
   if (c.HasDemos()) {
-    demos::DemoSet set;
+    core::DemoSet set;
     if (c.DemoCount() > 0) {
       set = demos::RecordDemos(c.task, c.DemoCount(), static_cast<uint64_t>(c.seed));
       demo_log = c.out + "/demos.lcmlog";
-      demos::WriteDemoLog(demo_log, set, c.n_step, c.learner.gamma);
+      msgs::WriteDemoLog(demo_log, set, c.n_step, c.learner.gamma);
     } else {
       demo_log = fs::absolute(c.demos).string();
-      set = demos::ReadDemoLog(demo_log, c.task);
+      set = msgs::ReadDemoLog(demo_log, c.task);
     }
     int64_t steps = 0;
     for (const auto& e : set.episodes) steps += static_cast<int64_t>(e.steps.size());
@@ -115,23 +115,23 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   bus::Bus bus(bus_config);
   StackView view;
   std::vector<bus::Subscription> subs;
-  subs.push_back(bus.Subscribe<msgs::actor_stats_t>(bus::kActorStats, [&](const msgs::actor_stats_t& s) {
+  subs.push_back(bus.Subscribe<ddpgfd_msgs::actor_stats_t>(bus::kActorStats, [&](const ddpgfd_msgs::actor_stats_t& s) {
     if (s.is_eval) return;
     std::lock_guard lock(view.mutex);
     view.actor_steps[s.actor_id] = std::max(view.actor_steps[s.actor_id], s.env_steps_total);
   }));
-  subs.push_back(bus.Subscribe<msgs::learner_stats_t>(bus::kLearnerStats, [&](const msgs::learner_stats_t& s) {
+  subs.push_back(bus.Subscribe<ddpgfd_msgs::learner_stats_t>(bus::kLearnerStats, [&](const ddpgfd_msgs::learner_stats_t& s) {
     std::lock_guard lock(view.mutex);
     view.learner_step = s.learner_step;
     view.policy_version = s.policy_version;
     view.updates_per_s = s.updates_per_s;
   }));
-  subs.push_back(bus.Subscribe<msgs::replay_stats_t>(bus::kReplayStats, [&](const msgs::replay_stats_t& s) {
+  subs.push_back(bus.Subscribe<ddpgfd_msgs::replay_stats_t>(bus::kReplayStats, [&](const ddpgfd_msgs::replay_stats_t& s) {
     std::lock_guard lock(view.mutex);
     view.replay_ratio = s.replay_ratio;
     view.replay_size = s.size;
   }));
-  subs.push_back(bus.Subscribe<msgs::episode_report_t>(bus::kEpisodeReport, [&](const msgs::episode_report_t& r) {
+  subs.push_back(bus.Subscribe<ddpgfd_msgs::episode_report_t>(bus::kEpisodeReport, [&](const ddpgfd_msgs::episode_report_t& r) {
     std::lock_guard lock(view.mutex);
     if (r.is_eval) {
       view.eval_reports.push_back(r);
@@ -147,15 +147,19 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   const std::string learner_bin = FindProgram(options.bin_dir, "ddpgfd-learner", "learner");
   const std::string actor_bin = FindProgram(options.bin_dir, "ddpgfd-actor", "actor");
   const std::string gamma = Str(c.learner.gamma), n_step = std::to_string(c.n_step);
+  const std::string reward(core::Name(c.reward));
+  // The learner links no simulator: the task's normaliser reaches it as a file.
+  const std::string normalizer_file = c.out + "/normalizer.nn";
+  WriteNormalizer(normalizer_file, TaskNormalizer(c.task));
   std::vector<std::string> replay_args{replay_bin, "--task", c.task, "--obs_dim", std::to_string(env->obs_dim()),
                                        "--act_dim", std::to_string(env->act_dim()), "--n_step", n_step, "--gamma", gamma,
-                                       "--reward", c.reward, "--capacity", std::to_string(c.replay.capacity),
+                                       "--reward", reward, "--capacity", std::to_string(c.replay.capacity),
                                        "--alpha", Str(c.replay.alpha),
                                        "--rate_limiter.replay_ratio", std::to_string(c.updates_per_step),
-                                       "--rate_limiter.min_size", std::to_string(c.batch),
+                                       "--rate_limiter.min_size", std::to_string(c.batch), "--seed", std::to_string(c.seed),
                                        "--data_dir", c.out + "/replay"};
   if (!demo_log.empty()) replay_args.insert(replay_args.end(), {"--demos", demo_log});
-  std::vector<std::string> learner_args{learner_bin, "--task", c.task, "--seed", std::to_string(c.seed),
+  std::vector<std::string> learner_args{learner_bin, "--normalizer", normalizer_file, "--seed", std::to_string(c.seed),
                                         "--threads", std::to_string(c.threads), "--batch", std::to_string(c.batch),
                                         "--beta", Str(c.beta), "--pretrain_updates", std::to_string(c.HasDemos() ? c.pretrain_updates : 0),
                                         "--pretrain_critic_only", c.pretrain_critic_only ? "true" : "false",
@@ -169,10 +173,11 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                         "--learner.tau", Str(c.learner.tau),
                                         "--learner.critic_layer_norm", c.learner.critic_layer_norm ? "true" : "false",
                                         "--hidden"};
-  learner_args.insert(learner_args.end(), c.hidden.begin(), c.hidden.end());
+  for (int32_t width : c.hidden) learner_args.push_back(std::to_string(width));
   auto actor_args = [&](int id, bool eval) {
-    std::vector<std::string> a{actor_bin, "--task", c.task, "--reward", c.reward, "--actor_id", std::to_string(id),
-                               "--seed", std::to_string(c.seed * 1000 + id), "--noise", Str(c.noise), "--n_step", n_step,
+    // One base seed: each actor derives its own streams from it and its id.
+    std::vector<std::string> a{actor_bin, "--task", c.task, "--reward", reward, "--actor_id", std::to_string(id),
+                               "--seed", std::to_string(c.seed), "--noise", Str(c.noise), "--n_step", n_step,
                                "--gamma", gamma};
     if (eval) a.insert(a.end(), {"--eval", "true"});
     return a;
@@ -199,7 +204,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     p.env_step = step;
     for (const auto& r : view.eval_reports) {
       p.success_rate += r.success ? 1.0 : 0.0;
-      p.mean_return += c.reward == "sparse" ? r.sparse_return : r.shaped_return;
+      p.mean_return += c.reward == core::RewardKind::kSparse ? r.sparse_return : r.shaped_return;
       p.mean_shaped += r.final_shaped;
     }
     if (const auto n = static_cast<double>(view.eval_reports.size()); n > 0) {
@@ -269,16 +274,20 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   } catch (const std::exception& e) {
     throw StartupError(std::string("--distributed: the learner left no policy (") + e.what() + "); see " + logs);
   }
-  actor::Policy policy;
+  core::Policy policy;
   for (const auto& n : loaded) {
-    if (n.name == "normalizer") policy.normalizer = learner::ObservationNormalizer::FromNetwork(n.network);
+    if (n.name == "normalizer") {
+      auto normalizer = core::ObservationNormalizer::FromNetwork(n.network);
+      if (!normalizer.ok()) throw StartupError("--distributed: policy.nn: " + normalizer.status().message());
+      policy.normalizer = std::move(normalizer).value();
+    }
     if (n.name == "actor") policy.actor = n.network;
   }
   nn::MlpWorkspace ws;
   const ActFn act = [&](const std::vector<float>& obs, std::vector<float>& action) { policy.Act(obs, action, ws); };
   auto eval_env = sim::MakeEnvironment(c.task);
-  const uint64_t eval_seed = 1'000'000'000ull + static_cast<uint64_t>(c.seed) * 100'000;
-  result.final_eval = Evaluate(c, act, *eval_env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
+  result.final_eval =
+      Evaluate(c, act, *eval_env, c.final_eval_episodes, FinalEvaluationSeed(c.seed), &result.success_mean_steps);
   result.final_eval.env_step = c.env_steps;
   {
     std::lock_guard lock(view.mutex);

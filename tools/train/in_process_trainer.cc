@@ -9,15 +9,16 @@
 #include <fstream>
 #include <random>
 
-#include "actor/nstep.h"
+#include "core/nstep.h"
 #include "common/error.h"
 #include "common/time.h"
 #include "nn/compute_runtime.h"
-#include "learner/observation_normalizer.h"
+#include "core/observation_normalizer.h"
 #include "nn/param_file.h"
 #include "sim/environment.h"
-#include "sim/observation_samples.h"
-#include "tools/demos/demo_log.h"
+#include "common/seed.h"
+#include "tools/train/task_normalizer.h"
+#include "msgs/demo_log.h"
 #include "tools/demos/demo_recorder.h"
 #include "tools/train/train_outputs.h"
 
@@ -25,12 +26,8 @@ namespace ddpgfd::train {
 
 namespace {
 
-learner::ObservationNormalizer MakeNormalizer(sim::Environment& env) {
-  return learner::ObservationNormalizer::FromSamples(sim::RandomActionObservations(env));
-}
-
 void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner::DdpgfdLearner& learner,
-                  const learner::ObservationNormalizer& norm) {
+                  const core::ObservationNormalizer& norm) {
   std::filesystem::create_directories(c.out);
   const nn::Mlp normalizer = norm.AsNetwork();
   nn::SaveNetworks(c.out + "/policy.nn", {{"normalizer", &normalizer, nullptr},
@@ -50,40 +47,40 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   c.learner.obs_dim = env->obs_dim();
   c.learner.act_dim = env->act_dim();
   c.learner.seed = static_cast<uint64_t>(config.seed);
-  c.learner.actor_hidden.clear();
-  for (const auto& h : c.hidden) c.learner.actor_hidden.push_back(std::stoi(h));
+  c.learner.actor_hidden.assign(c.hidden.begin(), c.hidden.end());
   c.learner.critic_hidden = c.learner.actor_hidden;
   c.replay.obs_dim = env->obs_dim();
   c.replay.act_dim = env->act_dim();
   // Demonstrations: recorded now by the scripted demonstrator, or read from a log.
-  demos::DemoSet demo_set;
+  core::DemoSet demo_set;
   if (c.HasDemos()) {
     demo_set = c.DemoCount() > 0 ? demos::RecordDemos(c.task, c.DemoCount(), static_cast<uint64_t>(c.seed))
-                                 : demos::ReadDemoLog(c.demos, c.task);
+                                 : msgs::ReadDemoLog(c.demos, c.task);
   }
   int64_t demo_steps = 0;
   for (const auto& e : demo_set.episodes) demo_steps += static_cast<int64_t>(e.steps.size());
   c.replay.demo_capacity = std::max<int64_t>(1, demo_steps);
-  const learner::ObservationNormalizer norm = MakeNormalizer(*env);
+  const core::ObservationNormalizer norm = TaskNormalizer(config.task);
   // Evaluations run in their own environment: the training episode in
   // progress must continue from where it was.
   auto eval_env = sim::MakeEnvironment(config.task);
   learner::DdpgfdLearner learner(c.learner);
   replay::PrioritizedReplay replay(c.replay);
-  std::mt19937_64 rng(static_cast<uint64_t>(config.seed) * 7919 + 13);
+  const auto seed = static_cast<uint64_t>(config.seed);
+  std::mt19937_64 rng(DeriveSeed(seed, "in-process-trainer"));
   TrainResult result;
 
   // Demonstrations, kept forever; their n-step fields are rebuilt with this
-  // run's n and gamma, and their reward is the one this run trains on.
+  // run's n and gamma, and their reward is the one this run trains on. The
+  // replay holds raw observations, as the stack's does; minibatches are
+  // normalised when sampled.
   if (!demo_set.episodes.empty()) {
-    for (actor::Episode episode : demo_set.episodes) {
+    for (core::Episode episode : demo_set.episodes) {
       for (auto& step : episode.steps) {
-        norm.Apply(step.s);
-        if (c.reward == "shaped") step.r = step.shaped;
+        if (c.reward == core::RewardKind::kShaped) step.r = step.shaped;
       }
-      norm.Apply(episode.final_obs);
-      for (const auto& t : actor::BuildTransitions(episode, c.n_step, c.learner.gamma, true, -1)) {
-        if (!replay.AddDemo(t)) throw StartupError("--demos: more demonstration steps than the demonstration region holds");
+      for (const auto& t : core::BuildTransitions(episode, c.n_step, c.learner.gamma, true, -1)) {
+        if (!replay.AddDemo(t).has_value()) throw StartupError("--demos: more demonstration steps than the demonstration region holds");
       }
     }
     result.demos = static_cast<int>(demo_set.episodes.size());
@@ -96,7 +93,8 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   learner::UpdateMetrics last;  // of the latest update, for the progress line
   auto learn = [&](bool demos_only, bool update_actor = true) {
     if (!replay.Sample(c.batch, c.beta, rng, sample, demos_only)) return;
-    if (c.algo == "bc") {
+    norm.ApplyToBatch(sample.batch);
+    if (c.algo == Algo::kBc) {
       last.actor_loss = learner.BehaviourCloningStep(sample.batch);
       return;
     }
@@ -105,7 +103,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   };
   for (int k = 0; k < c.pretrain_updates && c.HasDemos(); ++k) learn(true, !c.pretrain_critic_only);
 
-  const uint64_t eval_seed = 1'000'000'000ull + static_cast<uint64_t>(config.seed) * 100'000;
+  const uint64_t eval_seed = EvaluationSeed(config.seed);
   std::vector<float> eval_obs;
   const ActFn act = [&](const std::vector<float>& obs, std::vector<float>& action) {
     eval_obs = norm.Applied(obs);
@@ -132,26 +130,28 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
 
   std::normal_distribution<float> noise(0.0f, static_cast<float>(c.noise));
   std::vector<float> action(static_cast<size_t>(env->act_dim()));
-  uint64_t episode_seed = static_cast<uint64_t>(config.seed) * 1'000'003ull;
-  actor::Episode episode;
-  auto obs = norm.Applied(env->Reset(episode_seed++));
+  uint64_t episode_seed = DeriveSeed(seed, "episodes");
+  core::Episode episode;
+  auto obs = env->Reset(episode_seed++);  // raw: normalised for acting only
+  std::vector<float> obs_norm;
   for (int64_t step = 1; step <= c.env_steps; ++step) {
-    if (c.algo == "bc") {
+    if (c.algo == Algo::kBc) {
       for (int u = 0; u < c.updates_per_step; ++u) learn(true);  // BC never acts while learning
     } else {
-      learner.Act(obs.data(), action.data());
+      obs_norm = norm.Applied(obs);
+      learner.Act(obs_norm.data(), action.data());
       for (auto& a : action) a = std::clamp(a + noise(rng), -1.0f, 1.0f);
       const auto r = env->Step(action);
       episode.steps.push_back({obs, action, TrainingReward(c, r), r.shaped_reward});
-      obs = norm.Applied(r.obs);
+      obs = r.obs;
       if (r.terminated || r.truncated) {
         episode.terminated = r.terminated;
         episode.final_obs = obs;
-        for (const auto& t : actor::BuildTransitions(episode, c.n_step, c.learner.gamma, false, learner.updates())) {
+        for (const auto& t : core::BuildTransitions(episode, c.n_step, c.learner.gamma, false, learner.updates())) {
           replay.Add(t);
         }
         episode = {};
-        obs = norm.Applied(env->Reset(episode_seed++));
+        obs = env->Reset(episode_seed++);
       }
       if (replay.size() >= c.batch) {
         for (int u = 0; u < c.updates_per_step; ++u) learn(false);
@@ -160,9 +160,9 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
     if (step % c.eval_every == 0) record(step);
   }
 
-  result.final_eval = Evaluate(c, act, *eval_env, c.final_eval_episodes, eval_seed + 50'000, &result.success_mean_steps);
+  result.final_eval = Evaluate(c, act, *eval_env, c.final_eval_episodes, FinalEvaluationSeed(config.seed), &result.success_mean_steps);
   result.final_eval.env_step = c.env_steps;
-  result.env_steps = c.algo == "bc" ? 0 : c.env_steps;
+  result.env_steps = c.algo == Algo::kBc ? 0 : c.env_steps;
   result.updates = learner.updates();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!c.out.empty()) WriteOutputs(c, result, learner, norm);

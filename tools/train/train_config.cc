@@ -4,28 +4,26 @@
 #include <filesystem>
 
 #include "common/error.h"
+#include "learner/ddpgfd_config.h"
 
 namespace ddpgfd::train {
 
+const std::vector<std::pair<std::string_view, Algo>>& AlgoNames() {
+  static const std::vector<std::pair<std::string_view, Algo>> names{{"ddpgfd", Algo::kDdpgfd}, {"bc", Algo::kBc}};
+  return names;
+}
+
 void TrainConfig::Validate() const {
   if (seed < 0) throw StartupError("--seed: must be >= 0");
-  if (reward != "sparse" && reward != "shaped") throw StartupError("--reward: '" + reward + "' is not sparse or shaped");
-  if (algo != "ddpgfd" && algo != "bc") throw StartupError("--algo: '" + algo + "' is not ddpgfd or bc");
   if (demos.empty()) throw StartupError("--demos: a number or a demonstration log");
   if (const int n = DemoCount(); n > 100000) throw StartupError("--demos: at most 100000 scripted demonstrations");
   if (DemoCount() < 0 && !std::filesystem::exists(demos)) throw StartupError("--demos: no such file '" + demos + "'");
-  if (algo == "bc" && !HasDemos()) throw StartupError("--algo bc needs demonstrations (--demos)");
+  if (algo == Algo::kBc && !HasDemos()) throw StartupError("--algo bc needs demonstrations (--demos)");
   if (threads < 1 || threads > 256) throw StartupError("--threads: must be in [1, 256]");
   if (env_steps < 1) throw StartupError("--env-steps: must be >= 1");
   if (updates_per_step < 0 || updates_per_step > 1000) throw StartupError("--updates-per-step: must be in [0, 1000]");
   if (batch < 1 || batch > 65536) throw StartupError("--batch: must be in [1, 65536]");
-  if (hidden.empty()) throw StartupError("--hidden: at least one hidden layer");
-  for (const auto& h : hidden) {
-    if (h.empty() || h.size() > 5 || !std::all_of(h.begin(), h.end(), [](char ch) { return ch >= '0' && ch <= '9'; }) ||
-        std::stoi(h) < 1) {
-      throw StartupError("--hidden: '" + h + "' is not a layer width (1..99999)");
-    }
-  }
+  nn::CheckLayerWidths(hidden, "--hidden");
   if (n_step < 1 || n_step > 1000) throw StartupError("--n-step: must be in [1, 1000]");
   if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("--noise: must be in [0, 10]");
   if (pretrain_updates < 0) throw StartupError("--pretrain-updates: must be >= 0");
@@ -44,8 +42,8 @@ int TrainConfig::DemoCount() const {
 
 void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
   r.Add("task", &c.task, "task to train: slot, peg, drive, clip, cable");
-  r.Add("reward", &c.reward, "sparse | shaped");
-  r.Add("algo", &c.algo, "ddpgfd | bc");
+  r.AddEnum("reward", &c.reward, core::RewardKindNames(), "the reward that trains");
+  r.AddEnum("algo", &c.algo, AlgoNames(), "ddpgfd (DDPG without demonstrations) or behaviour cloning");
   r.Add("demos", &c.demos, "N scripted demonstrations, or a demonstration log (ddpgfd demos)");
   r.Add("seed", &c.seed, "random seed");
   r.Add("threads", &c.threads, "threads for the network products (Eigen/OpenMP)");

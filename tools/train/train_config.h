@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/config/config_registry.h"
+#include "core/reward_kind.h"
 #include "learner/ddpgfd_update.h"
 #include "replay_server/prioritized_replay.h"
 
@@ -12,10 +13,16 @@ namespace ddpgfd::train {
 
 // `ddpgfd train` settings. Defaults: the built-in slot task learned under a
 // minute on this machine (docs/RESULTS.md).
+// What `ddpgfd train` runs: DDPGfD (DDPG when there are no demonstrations)
+// or the behaviour-cloning baseline.
+enum class Algo { kDdpgfd, kBc };
+const std::vector<std::pair<std::string_view, Algo>>& AlgoNames();
+inline std::string_view Name(Algo algo) { return algo == Algo::kBc ? "bc" : "ddpgfd"; }
+
 struct TrainConfig {
   std::string task = "slot";
-  std::string reward = "sparse";    // sparse | shaped: the reward that trains
-  std::string algo = "ddpgfd";      // ddpgfd (DDPG when demos = 0) | bc (behaviour cloning)
+  core::RewardKind reward = core::RewardKind::kSparse;  // the reward that trains
+  Algo algo = Algo::kDdpgfd;
   // Demonstrations loaded before training: a number N (the scripted
   // demonstrator records N successful episodes now) or a demonstration log
   // written by `ddpgfd demos`; "0" for none (plain DDPG).
@@ -25,7 +32,7 @@ struct TrainConfig {
   int64_t env_steps = 3000;
   int32_t updates_per_step = 20;    // learning updates per environment step (paper: 40)
   int32_t batch = 64;
-  std::vector<std::string> hidden{"64", "64"};  // hidden layer widths of actor and critic
+  std::vector<int32_t> hidden{64, 64};  // hidden layer widths of actor and critic
   int32_t n_step = 10;
   double noise = 0.3;               // std of the Gaussian action noise
   int32_t pretrain_updates = 500;   // demonstration-only updates before acting

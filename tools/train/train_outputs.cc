@@ -1,5 +1,7 @@
 #include "tools/train/train_outputs.h"
 
+#include "common/seed.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -7,8 +9,13 @@
 
 namespace ddpgfd::train {
 
+uint64_t EvaluationSeed(int64_t run_seed) { return DeriveSeed(static_cast<uint64_t>(run_seed), "evaluation"); }
+uint64_t FinalEvaluationSeed(int64_t run_seed) {
+  return DeriveSeed(static_cast<uint64_t>(run_seed), "final-evaluation");
+}
+
 float TrainingReward(const TrainConfig& c, const sim::StepResult& r) {
-  return c.reward == "sparse" ? r.sparse_reward : r.shaped_reward;
+  return core::TrainingReward(c.reward, r.sparse_reward, r.shaped_reward);
 }
 
 CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& env, int episodes, uint64_t seed_base,
@@ -66,7 +73,7 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
       {"updates", result.updates},
       {"wall_s", result.wall_s},
       {"config",
-       {{"task", c.task}, {"reward", c.reward}, {"algo", c.algo}, {"demos", c.demos}, {"seed", c.seed},
+       {{"task", c.task}, {"reward", std::string(core::Name(c.reward))}, {"algo", std::string(Name(c.algo))}, {"demos", c.demos}, {"seed", c.seed},
         {"env_steps", c.env_steps}, {"updates_per_step", c.updates_per_step}, {"batch", c.batch},
         {"n_step", c.n_step}, {"noise", c.noise}, {"pretrain_updates", c.pretrain_updates}, {"beta", c.beta},
         {"actor_hidden", c.learner.actor_hidden}, {"critic_hidden", c.learner.critic_hidden},
@@ -81,8 +88,8 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
   std::ofstream(script) << "set terminal pngcairo size 900,500\nset output '" << c.out << "/curve.png'\n"
                         << "set datafile separator ','\nset key bottom right noenhanced\n"
                         << "set xlabel 'environment steps'\nset ylabel 'success rate / shaped reward'\n"
-                        << "set yrange [0:1.05]\nset grid\nset title noenhanced\nset title '" << c.algo << (c.HasDemos() ? "" : " (no demos)")
-                        << " on " << c.task << ", " << c.reward << " reward, seed " << c.seed << "'\n"
+                        << "set yrange [0:1.05]\nset grid\nset title noenhanced\nset title '" << Name(c.algo) << (c.HasDemos() ? "" : " (no demos)")
+                        << " on " << c.task << ", " << core::Name(c.reward) << " reward, seed " << c.seed << "'\n"
                         << "plot '" << c.out << "/curve.csv' skip 1 using 1:2 with linespoints lw 2 title 'success rate', "
                         << "'' skip 1 using 1:4 with lines title 'shaped reward at episode end'\n";
   if (std::system(("gnuplot '" + script + "' 2>/dev/null").c_str()) != 0) {

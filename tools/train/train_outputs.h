@@ -19,6 +19,11 @@ float TrainingReward(const TrainConfig& c, const sim::StepResult& r);
 // pi(s) of a raw observation (the policy normalises it itself).
 using ActFn = std::function<void(const std::vector<float>& obs, std::vector<float>& action)>;
 
+// Seeds of the curve's evaluation episodes and of the final evaluation: the
+// same for every method of a run seed, apart from the training episodes'.
+uint64_t EvaluationSeed(int64_t run_seed);
+uint64_t FinalEvaluationSeed(int64_t run_seed);
+
 // `episodes` episodes of the deterministic policy (no noise) from seeds
 // seed_base, seed_base + 1, ... (disjoint from training). success_steps, when
 // given, gets the mean steps of the successful ones.

@@ -1,0 +1,19 @@
+#include "learner/ddpgfd_config.h"
+
+namespace ddpgfd::learner {
+
+void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
+  r.Add("learner.actor_lr", &c.actor_lr, "actor learning rate");
+  r.Add("learner.critic_lr", &c.critic_lr, "critic learning rate");
+  r.Add("learner.gamma", &c.gamma, "discount");
+  r.Add("learner.lambda1", &c.lambda1, "weight of the n-step loss");
+  r.Add("learner.lambda2", &c.lambda2, "L2 regularisation");
+  r.Add("learner.lambda3", &c.lambda3, "weight of |grad_a Q|^2 in the priority");
+  r.Add("learner.eps", &c.eps, "priority epsilon");
+  r.Add("learner.eps_demo", &c.eps_demo, "extra priority of demonstrations");
+  r.Add("learner.target_period", &c.target_period, "N': updates between target replacements");
+  r.Add("learner.tau", &c.tau, "soft target update rate (0: hard every N')");
+  r.Add("learner.critic_layer_norm", &c.critic_layer_norm, "layer norm before each hidden ReLU of the critic");
+}
+
+}  // namespace ddpgfd::learner

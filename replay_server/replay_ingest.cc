@@ -1,0 +1,86 @@
+// ReplayService, ingest thread: batches from actors are stored once per
+// (actor_id, seq), in order, logged, and then acknowledged.
+#include <spdlog/spdlog.h>
+
+#include "replay_server/replay_service.h"
+
+namespace ddpgfd::replay {
+
+void ReplayService::IngestLoop() {
+  std::vector<Transition> transitions;
+  std::vector<ReplayKey> keys;
+  MutexLock lock(mutex_);
+  while (true) {
+    while (!stop_ && pending_batches_.empty()) lock.Wait(ingest_wake_);
+    if (stop_) return;
+    ddpgfd_msgs::transition_batch_t batch = std::move(pending_batches_.front());
+    pending_batches_.pop_front();
+    // An actor this server has never stored anything from starts its stream
+    // here (without persistence a restarted server knows no one).
+    if (next_seq_.find(batch.actor_id) == next_seq_.end()) next_seq_[batch.actor_id] = batch.seq;
+    const int64_t expected = next_seq_[batch.actor_id];
+    if (batch.seq < expected) {
+      counters_.duplicate_batches++;
+      const ddpgfd_msgs::transition_ack_t ack = MakeAck(batch.actor_id);
+      lock.Unlock();
+      PublishAck(ack);
+      lock.Lock();
+      continue;
+    }
+    if (batch.seq > expected) {
+      counters_.out_of_order_batches++;
+      continue;
+    }
+    // Conversion, storing and logging run unlocked, so sampling never waits for them.
+    lock.Unlock();
+    const Status converted = Convert(batch, &transitions);
+    if (!converted.ok()) {
+      spdlog::warn("actor {} batch {}: {}; dropped", batch.actor_id, batch.seq, converted.message());
+      transitions.clear();
+    }
+    lock.Lock();
+    if (converted.ok() && !batch.never_wait) {
+      const auto n = static_cast<int64_t>(transitions.size());
+      inserts_blocked_ = !limiter_.CanInsert(n);
+      while (!stop_ && !limiter_.CanInsert(n)) lock.Wait(ingest_wake_);
+      inserts_blocked_ = false;
+      if (stop_) return;
+    }
+    lock.Unlock();
+    keys.clear();
+    for (const auto& t : transitions) keys.push_back(replay_->Add(t));
+    // Logged (refused ones too, for their seq) before the acknowledgement.
+    const bool logged = !log_ || log_->Append(batch);
+    lock.Lock();
+    for (const ReplayKey& key : keys) {
+      const auto i = static_cast<size_t>(key.slot);
+      if (sent_utime_.size() <= i) {
+        sent_utime_.resize(i + 1, 0);
+        sampled_once_.resize(i + 1, 1);
+      }
+      sent_utime_[i] = batch.utime;
+      sampled_once_[i] = 0;
+    }
+    limiter_.Inserted(static_cast<int64_t>(transitions.size()));
+    if (!logged) {
+      spdlog::error("cannot append to the transition log; batch {} of actor {} is not acknowledged", batch.seq,
+                    batch.actor_id);
+      continue;
+    }
+    if (converted.ok()) {
+      counters_.batches_stored++;
+      counters_.transitions_stored += static_cast<int64_t>(transitions.size());
+    } else {
+      counters_.rejected_batches++;
+      if (converted.code() == Status::Code::kMismatch) counters_.mismatched_batches++;
+    }
+    next_seq_[batch.actor_id] = batch.seq + 1;
+    const ddpgfd_msgs::transition_ack_t ack = MakeAck(batch.actor_id);
+    if (samples_blocked_) sample_wake_.notify_one();  // the sampler may go on
+    lock.Unlock();
+    PublishAck(ack);
+    lock.Lock();
+  }
+}
+
+}  // namespace ddpgfd::replay

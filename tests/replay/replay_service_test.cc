@@ -1,0 +1,91 @@
+// The replay server over the in-process bus: batches built with another n or
+// gamma than the server trains with are refused and counted; a learner
+// learns its network sizes from the server (no simulator needed).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "common/bus/bus.h"
+#include "learner/replay_sizes.h"
+#include "msgs/episode_message.h"
+#include "replay_server/replay_service.h"
+
+namespace ddpgfd {
+namespace {
+
+core::Episode MakeEpisode(int steps) {
+  core::Episode e;
+  for (int t = 0; t < steps; ++t) e.steps.push_back({{static_cast<float>(t), 1, 2}, {0.1f, 0.2f}, 0.0f, 0.0f});
+  e.final_obs = {static_cast<float>(steps), 1, 2};
+  return e;
+}
+
+bus::BusConfig InProcess() {
+  bus::BusConfig c;
+  c.transport = "in_process";
+  return c;
+}
+
+replay::ReplayServiceConfig ServerConfig() {
+  replay::ReplayServiceConfig c;
+  c.obs_dim = 3;
+  c.act_dim = 2;
+  c.n_step = 10;
+  c.gamma = 0.97;
+  c.rate_limiter.replay_ratio = 0;  // never holds
+  return c;
+}
+
+template <typename Pred>
+bool Eventually(Pred pred) {
+  for (int i = 0; i < 200; ++i) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return pred();
+}
+
+TEST(ReplayService, RefusesAndCountsBatchesBuiltWithAnotherNOrGamma) {
+  bus::Bus bus(InProcess());
+  replay::ReplayService server(bus, ServerConfig());
+  auto pub = bus.MakePublisher(bus::kTransitions);
+  auto send = [&](int64_t seq, int n, float gamma) {
+    auto batch = msgs::EpisodeToBatch(MakeEpisode(12), n, gamma, false, 0, /*actor_id=*/7, seq);
+    batch.seq = seq;
+    ASSERT_TRUE(pub.Publish(batch).ok());
+  };
+  send(0, 10, 0.97f);  // the server's n and gamma: stored
+  send(1, 5, 0.97f);   // another n: refused
+  send(2, 10, 0.9f);   // another gamma: refused
+  send(3, 10, 0.97f);  // stored
+  ASSERT_TRUE(Eventually([&] { return server.next_seqs()[7] == 4; }));
+  const auto c = server.counters();
+  EXPECT_EQ(c.batches_stored, 2);
+  EXPECT_EQ(c.transitions_stored, 24);
+  EXPECT_EQ(c.rejected_batches, 2);
+  EXPECT_EQ(c.mismatched_batches, 2);
+  EXPECT_EQ(server.size(), 24);
+}
+
+TEST(ReplayService, TellsALearnerItsSizes) {
+  bus::Bus bus(InProcess());
+  replay::ReplayService server(bus, ServerConfig());
+  bool stopped = true;
+  const auto sizes = learner::AskReplayForSizes(bus, 0, 5.0, &stopped);
+  ASSERT_TRUE(sizes.has_value());
+  EXPECT_FALSE(stopped);
+  EXPECT_EQ(sizes->obs_dim, 3);
+  EXPECT_EQ(sizes->act_dim, 2);
+  EXPECT_EQ(server.counters().bad_requests, 0);
+}
+
+TEST(ReplayService, NoServerNoSizes) {
+  bus::Bus bus(InProcess());
+  bool stopped = true;
+  EXPECT_FALSE(learner::AskReplayForSizes(bus, 0, 0.3, &stopped).has_value());
+  EXPECT_FALSE(stopped);
+}
+
+}  // namespace
+}  // namespace ddpgfd
