@@ -174,7 +174,7 @@ void ActorService::PublishStats(double steps_per_s, bool waiting) {
 }
 
 void ActorService::Run() {
-  const int64_t stats_ns = static_cast<int64_t>(config_.stats_every_s * 1e9);
+  const auto stats_ns = static_cast<int64_t>(config_.stats_every_s * 1e9);
   int64_t last_stats_ns = MonotonicNs(), steps_at_stats = 0;
   auto maybe_stats = [&](bool waiting) {
     const int64_t now = MonotonicNs();

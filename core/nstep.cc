@@ -24,7 +24,7 @@ std::vector<Transition> BuildTransitions(const Episode& episode, int n, float ga
     const int k = std::min(n, T - t);
     float ret = 0.0f, discount = 1.0f;
     for (int i = 0; i < k; ++i) {
-      ret += discount * episode.steps[static_cast<size_t>(t + i)].r;  // sum_i gamma^i r_{t+i}
+      ret += discount * episode.steps[static_cast<size_t>(t) + static_cast<size_t>(i)].r;  // sum_i gamma^i r_{t+i}
       discount *= gamma;
     }
     tr.n = k;

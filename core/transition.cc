@@ -43,7 +43,7 @@ void TransitionBatch::Resize(int obs_dim, int act_dim, int batch) {
   DDPGFD_TRANSITION_OBS_FIELDS(DDPGFD_RESIZE_OBS)
 #undef DDPGFD_RESIZE_OBS
   a.resize(act_dim, batch);
-#define DDPGFD_RESIZE_SCALAR(name, type) name.resize(static_cast<decltype(name.size())>(batch));
+#define DDPGFD_RESIZE_SCALAR(name, type) (name).resize(static_cast<decltype((name).size())>(batch));
   DDPGFD_TRANSITION_SCALAR_FIELDS(DDPGFD_RESIZE_SCALAR)
 #undef DDPGFD_RESIZE_SCALAR
   weight.resize(batch);
@@ -61,7 +61,7 @@ void TransitionBatch::Set(int i, const Transition& t) {
 }
 
 void TransitionBatch::Get(int i, Transition* t) const {
-#define DDPGFD_GET_OBS(name) t->name.assign(name.col(i).data(), name.col(i).data() + name.rows());
+#define DDPGFD_GET_OBS(name) t->name.assign((name).col(i).data(), (name).col(i).data() + (name).rows());
   DDPGFD_TRANSITION_OBS_FIELDS(DDPGFD_GET_OBS)
 #undef DDPGFD_GET_OBS
   t->a.assign(a.col(i).data(), a.col(i).data() + a.rows());

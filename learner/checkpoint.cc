@@ -102,7 +102,7 @@ std::optional<CheckpointCounters> LoadCheckpoint(const std::string& dir, DdpgfdL
   return c;
 }
 
-VersionReservation::VersionReservation(std::string dir) : path_(dir.empty() ? "" : dir + "/versions") {
+VersionReservation::VersionReservation(const std::string& dir) : path_(dir.empty() ? "" : dir + "/versions") {
   if (!path_.empty() && fs::exists(path_)) {
     std::ifstream in(path_);
     in >> reserved_;

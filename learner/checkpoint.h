@@ -34,7 +34,7 @@ std::optional<CheckpointCounters> LoadCheckpoint(const std::string& dir, DdpgfdL
 // versions are reserved in blocks in DIR/versions (written before use).
 class VersionReservation {
  public:
-  explicit VersionReservation(std::string dir);  // reads the reserved floor
+  explicit VersionReservation(const std::string& dir);  // reads the reserved floor
   // The next version (> every version handed out before, in any run).
   int64_t Next();
 

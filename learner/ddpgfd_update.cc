@@ -46,7 +46,7 @@ nn::MlpSpec DdpgfdLearner::CriticSpec(const DdpgfdConfig& c) {
   return spec;
 }
 
-DdpgfdLearner::DdpgfdLearner(DdpgfdConfig config)
+DdpgfdLearner::DdpgfdLearner(const DdpgfdConfig& config)
     : config_((config.Validate(), config)),
       actor_(ActorSpec(config_), DeriveSeed(config_.seed, "actor-init")),
       critic_(CriticSpec(config_), DeriveSeed(config_.seed, "critic-init")),

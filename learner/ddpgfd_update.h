@@ -50,7 +50,7 @@ struct UpdateMetrics {
 // in [-1, 1]).
 class DdpgfdLearner {
  public:
-  explicit DdpgfdLearner(DdpgfdConfig config);
+  explicit DdpgfdLearner(const DdpgfdConfig& config);
 
   // One update on a minibatch (weights in batch.weight). Writes one new priority
   // per item: delta_1^2 + lambda3 |grad_a Q(s, pi(s))|^2 + eps (+ eps_demo).

@@ -49,7 +49,7 @@ void RegisterLearnerServiceConfig(ConfigRegistry& r, LearnerServiceConfig& c) {
   r.Add("stats_every_s", &c.stats_every_s, "seconds between LEARNER_STATS messages");
 }
 
-LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, DdpgfdConfig learner_config,
+LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, const DdpgfdConfig& learner_config,
                                core::ObservationNormalizer normalizer)
     : bus_(bus),
       config_((config.Validate(), std::move(config))),

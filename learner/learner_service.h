@@ -51,7 +51,7 @@ void RegisterLearnerServiceConfig(ConfigRegistry& registry, LearnerServiceConfig
 // the end; resumes from the latest checkpoint in checkpoint_dir.
 class LearnerService {
  public:
-  LearnerService(bus::Bus& bus, LearnerServiceConfig config, DdpgfdConfig learner_config,
+  LearnerService(bus::Bus& bus, LearnerServiceConfig config, const DdpgfdConfig& learner_config,
                  core::ObservationNormalizer normalizer);  // throws StartupError
   ~LearnerService();
   LearnerService(const LearnerService&) = delete;

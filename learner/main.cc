@@ -72,8 +72,10 @@ int main(int argc, char** argv) {
       bool stopped = false;
       const auto sizes = learner::AskReplayForSizes(bus, config.learner_id, replay_wait_s, &stopped);
       if (stopped) return;
-      if (!sizes) throw StartupError("no replay server answered within replay_wait_s (" + std::to_string(replay_wait_s) +
-                                     " s); give --obs_dim and --act_dim or start ddpgfd-replay");
+      if (!sizes) {
+        throw StartupError("no replay server answered within replay_wait_s (" + std::to_string(replay_wait_s) +
+                           " s); give --obs_dim and --act_dim or start ddpgfd-replay");
+      }
       obs_dim = sizes->obs_dim;
       act_dim = sizes->act_dim;
       spdlog::info("sizes from the replay server: obs {} act {}", obs_dim, act_dim);

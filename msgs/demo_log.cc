@@ -133,7 +133,8 @@ core::DemoSet ReadDemoLog(const std::string& path, const std::string& expected_t
       set.episodes.push_back(std::move(episode));
       have_report = false;
     } else {
-      throw StartupError(where + ": channel '" + channel + "' does not belong in a demonstration log (foreign log?)");
+      throw StartupError(std::string(where).append(": channel '").append(channel) +
+                         "' does not belong in a demonstration log (foreign log?)");
     }
   }
   if (set.episodes.empty()) throw StartupError("demos: " + path + " holds no demonstrations");

@@ -32,7 +32,7 @@ Status SampleItemsToBatch(const ddpgfd_msgs::sample_response_t& response, int fi
   out->keys.resize(static_cast<size_t>(count));
   out->probabilities.resize(static_cast<size_t>(count));
   for (int i = 0; i < count; ++i) {
-    const auto& item = response.items[static_cast<size_t>(first + i)];
+    const auto& item = response.items[static_cast<size_t>(first) + static_cast<size_t>(i)];
     if (!std::isfinite(item.is_weight) || !(item.is_weight >= 0.0f) || !std::isfinite(item.probability)) {
       return Status::Invalid("item " + std::to_string(first + i) + ": a weight or probability that is not finite");
     }

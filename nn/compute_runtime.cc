@@ -26,8 +26,10 @@ void InitComputeRuntime() {
     // Fixed thresholds (this also turns off glibc's dynamic adjustment):
     // blocks under 64 MiB come from the heap, and up to 256 MiB of free heap
     // top stays mapped.
+    // NOLINTBEGIN(concurrency-mt-unsafe): inside a function-local static's initialiser, run once.
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    // NOLINTEND(concurrency-mt-unsafe)
     return true;
   }();
   (void)done;

@@ -110,7 +110,7 @@ bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng
   constexpr int kPrefetchAhead = 8;  // slots whose rows are being fetched while one is copied
   for (int i = 0; i < std::min(kPrefetchAhead, batch_size); ++i) Prefetch(slots_[static_cast<size_t>(i)]);
   for (int i = 0; i < batch_size; ++i) {
-    if (i + kPrefetchAhead < batch_size) Prefetch(slots_[static_cast<size_t>(i + kPrefetchAhead)]);
+    if (i + kPrefetchAhead < batch_size) Prefetch(slots_[static_cast<size_t>(i) + kPrefetchAhead]);
     int64_t slot = slots_[static_cast<size_t>(i)];
     if (demos_only && slot >= num_demos_) slot = num_demos_ - 1;  // rounding at the region edge
     const double p = tree_.Get(slot) / total;                          // P(i)

@@ -50,7 +50,7 @@ void ReplayService::IngestLoop() {
     keys.clear();
     for (const auto& t : transitions) keys.push_back(replay_->Add(t));
     // Logged (refused ones too, for their seq) before the acknowledgement.
-    const bool logged = !log_ || log_->Append(batch);
+    const Status logged = log_ ? log_->Append(batch) : Status::Ok();
     lock.Lock();
     for (const ReplayKey& key : keys) {
       const auto i = static_cast<size_t>(key.slot);
@@ -62,9 +62,8 @@ void ReplayService::IngestLoop() {
       sampled_once_[i] = 0;
     }
     limiter_.Inserted(static_cast<int64_t>(transitions.size()));
-    if (!logged) {
-      spdlog::error("cannot append to the transition log; batch {} of actor {} is not acknowledged", batch.seq,
-                    batch.actor_id);
+    if (!logged.ok()) {
+      spdlog::error("{}; batch {} of actor {} is not acknowledged", logged.message(), batch.seq, batch.actor_id);
       continue;
     }
     if (converted.ok()) {

@@ -1,5 +1,8 @@
 #include "replay_server/replay_log.h"
 
+#include <cerrno>
+#include <system_error>
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -75,22 +78,24 @@ ReplayLog::~ReplayLog() {
   }
 }
 
-bool ReplayLog::Append(const ddpgfd_msgs::transition_batch_t& batch) {
+Status ReplayLog::Append(const ddpgfd_msgs::transition_batch_t& batch) {
   const int size = batch.getEncodedSize();
   buffer_.resize(static_cast<size_t>(size));
-  if (batch.encode(buffer_.data(), 0, size) != size) return false;
+  if (batch.encode(buffer_.data(), 0, size) != size) return Status::Invalid("the batch does not encode");
   lcm_eventlog_event_t event{};
   event.timestamp = NowUtime();
   event.channellen = static_cast<int32_t>(std::char_traits<char>::length(kChannel));
   event.datalen = size;
   event.channel = const_cast<char*>(kChannel);
   event.data = buffer_.data();
-  if (lcm_eventlog_write_event(log_, &event) != 0 || std::fflush(log_->f) != 0) return false;
+  if (lcm_eventlog_write_event(log_, &event) != 0 || std::fflush(log_->f) != 0) {
+    return Status::Error(Status::Code::kIoError, "cannot append to " + path_ + ": " + std::error_code(errno, std::generic_category()).message());
+  }
   if (const int64_t now = NowMs(); now - last_sync_ms_ >= sync_interval_ms_) {
     fdatasync(fileno(log_->f));
     last_sync_ms_ = now;
   }
-  return true;
+  return Status::Ok();
 }
 
 }  // namespace ddpgfd::replay

@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 
+#include "common/status.h"
 #include "lcmtypes/ddpgfd_msgs/transition_batch_t.hpp"
 
 namespace ddpgfd::replay {
@@ -27,8 +28,8 @@ class ReplayLog {
   ReplayLog(const ReplayLog&) = delete;
   ReplayLog& operator=(const ReplayLog&) = delete;
 
-  // False when the write failed (disk full): the batch must not be acknowledged.
-  bool Append(const ddpgfd_msgs::transition_batch_t& batch);
+  // An error when the write failed (disk full): the batch must not be acknowledged.
+  Status Append(const ddpgfd_msgs::transition_batch_t& batch);
 
   int64_t restored_batches() const { return restored_batches_; }
   int64_t torn_bytes() const { return torn_bytes_; }  // cut off at open

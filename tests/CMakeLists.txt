@@ -33,6 +33,10 @@ foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinToleranc
   set_tests_properties(stack_test.${case} PROPERTIES TIMEOUT 420 LABELS "integration;netns")
 endforeach()
 
+# Start-up failures of every main: exit 2 and a line naming the cause.
+add_test(NAME exit_codes_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/exit_codes_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(exit_codes_test PROPERTIES TIMEOUT 300 LABELS integration)
+
 # Two hosts: namespaces joined by a veth pair (the script builds and removes them).
 add_test(NAME two_host_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/two_host_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(two_host_test PROPERTIES TIMEOUT 400 LABELS "integration;netns")
@@ -60,3 +64,12 @@ add_test(NAME check_layers_test COMMAND ${PROJECT_SOURCE_DIR}/tests/layers/check
 add_test(NAME services_link_no_simulator_test
          COMMAND ${PROJECT_SOURCE_DIR}/tests/layers/services_link_no_simulator_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(check_layers check_layers_test services_link_no_simulator_test PROPERTIES LABELS layers TIMEOUT 60)
+
+# Static checks over the built tree (they read compile_commands.json and the
+# generated headers). Serial: clang-tidy keeps both cores busy for minutes.
+add_test(NAME thread_safety_annotations_test
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/layers/thread_safety_annotations_test.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME check_thread_safety COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_thread_safety ${PROJECT_BINARY_DIR})
+add_test(NAME check_tidy COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_tidy ${PROJECT_BINARY_DIR})
+set_tests_properties(thread_safety_annotations_test PROPERTIES LABELS static TIMEOUT 120)
+set_tests_properties(check_thread_safety check_tidy PROPERTIES LABELS static TIMEOUT 1500 RUN_SERIAL TRUE)

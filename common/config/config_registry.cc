@@ -104,7 +104,7 @@ void ConfigRegistry::LoadFile(const std::string& path) {
           const auto field = fields_.find(key);
           if (const auto* array = node.as_array()) {
             if (field == fields_.end() || !field->second.set_list) {
-              throw StartupError(field == fields_.end() ? where_prefix + "unknown key '" + key + "'"
+              throw StartupError(field == fields_.end() ? std::string(where_prefix).append("unknown key '").append(key) + "'"
                                                         : where + ": expected a single value, got a list");
             }
             std::vector<std::string> items;
@@ -160,7 +160,7 @@ void ConfigRegistry::ApplyParsedCli() {
     for (const auto& entry : table.flag_values) {
       const auto eq = entry.find('=');
       if (eq == std::string::npos) {
-        throw StartupError("--" + prefix + ": expected KEY=VALUE, got '" + entry + "'");
+        throw StartupError(std::string("--").append(prefix).append(": expected KEY=VALUE, got '").append(entry) + "'");
       }
       table.handler(entry.substr(0, eq), ConfigValue(entry.substr(eq + 1)));
     }

@@ -83,7 +83,7 @@ TEST(ReplayLog, ReopensWithEveryBatchAndCutsATornTail) {
   const std::string path = (dir / "transitions.lcmlog").string();
   {
     ReplayLog log(path, [](const auto&) { FAIL() << "a new log holds nothing"; });
-    for (int64_t seq = 0; seq < 5; ++seq) ASSERT_TRUE(log.Append(Batch(3, seq, 4)));
+    for (int64_t seq = 0; seq < 5; ++seq) ASSERT_TRUE(log.Append(Batch(3, seq, 4)).ok());
   }
   // A crash mid-write: half an event at the end.
   const auto whole = fs::file_size(path);
@@ -103,7 +103,7 @@ TEST(ReplayLog, ReopensWithEveryBatchAndCutsATornTail) {
     EXPECT_EQ(log.restored_batches(), 5);
     EXPECT_EQ(log.torn_bytes(), 10);
     EXPECT_EQ(fs::file_size(path), whole);
-    ASSERT_TRUE(log.Append(Batch(3, 5, 1)));
+    ASSERT_TRUE(log.Append(Batch(3, 5, 1)).ok());
   }
   EXPECT_EQ(seqs, (std::vector<int64_t>{0, 1, 2, 3, 4}));
   int64_t count = 0;

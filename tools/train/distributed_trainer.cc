@@ -1,6 +1,6 @@
 #include "tools/train/distributed_trainer.h"
 
-#include <signal.h>
+#include <csignal>
 #include <unistd.h>
 
 #include <atomic>
@@ -186,6 +186,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   auto replay = std::make_unique<ChildProcess>(replay_args, logs + "replay.log");
   auto learner = std::make_unique<ChildProcess>(learner_args, logs + "learner.log");
   std::vector<std::unique_ptr<ChildProcess>> actors;
+  actors.reserve(static_cast<size_t>(options.actors));
   for (int i = 0; i < options.actors; ++i) {
     actors.push_back(std::make_unique<ChildProcess>(actor_args(i, false), logs + "actor-" + std::to_string(i) + ".log"));
   }
@@ -225,8 +226,10 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     std::this_thread::sleep_for(std::chrono::seconds(1));
     for (auto* child : {replay.get(), learner.get()}) {
       if (g_interrupted) break;  // they may be stopping on the terminal's Ctrl-C
-      if (auto status = child->Wait(0)) failure = (child == replay.get() ? "ddpgfd-replay" : "ddpgfd-learner") +
-                                                  std::string(" exited with status ") + std::to_string(*status);
+      if (auto status = child->Wait(0)) {
+        failure = (child == replay.get() ? "ddpgfd-replay" : "ddpgfd-learner") + std::string(" exited with status ") +
+                  std::to_string(*status);
+      }
     }
     if (!failure.empty()) break;
     int64_t steps;

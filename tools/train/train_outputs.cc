@@ -92,6 +92,7 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
                         << " on " << c.task << ", " << core::Name(c.reward) << " reward, seed " << c.seed << "'\n"
                         << "plot '" << c.out << "/curve.csv' skip 1 using 1:2 with linespoints lw 2 title 'success rate', "
                         << "'' skip 1 using 1:4 with lines title 'shaped reward at episode end'\n";
+  // NOLINTNEXTLINE(concurrency-mt-unsafe): called once, after the run, from the main thread.
   if (std::system(("gnuplot '" + script + "' 2>/dev/null").c_str()) != 0) {
     std::fprintf(stderr, "warning: gnuplot failed; no curve.png (scripts/setup installs gnuplot-nox)\n");
   }

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Every way a main can fail at start-up ends in exit 2 with a line naming the
+# cause, never a signal: bad flags and config (StartupError) and exceptions of
+# other kinds (a network file that cannot be read throws std::runtime_error).
+# Usage: exit_codes_test.sh BUILD_DIR
+set -uo pipefail
+build="${1:?usage: $0 BUILD_DIR}"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+passed=0
+expect_exit2() {  # expect_exit2 NAME NEEDLE CMD...
+  local name="$1" needle="$2"
+  shift 2
+  timeout 60 "$@" > "$tmp/out" 2>&1
+  local rc=$?
+  if [[ $rc -ne 2 ]]; then
+    echo "FAIL: $name exited $rc, not 2:" >&2; cat "$tmp/out" >&2; exit 1
+  fi
+  if ! grep -q -- "$needle" "$tmp/out"; then
+    echo "FAIL: $name: no line naming '$needle':" >&2; cat "$tmp/out" >&2; exit 1
+  fi
+  passed=$((passed + 1))
+}
+inproc=(--bus.transport in_process)
+echo "not a network file" > "$tmp/junk.nn"
+expect_exit2 "learner, unreadable normaliser" "junk.nn" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --normalizer "$tmp/junk.nn"
+expect_exit2 "learner, missing normaliser" "/no/such/normalizer.nn" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --normalizer /no/such/normalizer.nn
+expect_exit2 "learner, zero-width layer" "hidden" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --hidden 64 0
+expect_exit2 "replay, bad n_step" "n_step" "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --n_step 0
+expect_exit2 "replay, unknown reward" "sparse | shaped" \
+  "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward dense
+expect_exit2 "actor, unknown reward" "sparse | shaped" "$build/actor/ddpgfd-actor" "${inproc[@]}" --reward dense
+expect_exit2 "train, unknown algo" "ddpgfd | bc" "$build/tools/ddpgfd" train --algo ppo --out "$tmp/run"
+expect_exit2 "demos, unknown task" "task" "$build/tools/ddpgfd" demos --task nosuch --count 1 --out "$tmp/d.lcmlog"
+echo "$passed passed, 0 failed"
