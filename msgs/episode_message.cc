@@ -21,17 +21,6 @@ ddpgfd_msgs::transition_batch_t EpisodeToBatch(const core::Episode& episode, int
   return batch;
 }
 
-namespace {
-
-bool Finite(const std::vector<float>& v) {
-  for (float x : v) {
-    if (!std::isfinite(x)) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
 Status BatchToEpisode(const ddpgfd_msgs::transition_batch_t& batch, core::Episode* episode) {
   if (batch.num_transitions < 1 || static_cast<size_t>(batch.num_transitions) != batch.transitions.size()) {
     return Status::Invalid("an episode needs at least one transition");
@@ -48,7 +37,7 @@ Status BatchToEpisode(const ddpgfd_msgs::transition_batch_t& batch, core::Episod
       return Status::Invalid(at + "observation or action size differs within the episode");
     }
     if (t.episode_step != static_cast<int64_t>(i)) return Status::Invalid(at + "steps out of order");
-    if (!Finite(t.s) || !Finite(t.a) || !Finite(t.s_next) || !std::isfinite(t.r) || !std::isfinite(t.shaped_r)) {
+    if (!AllFinite(t.s) || !AllFinite(t.a) || !AllFinite(t.s_next) || !std::isfinite(t.r) || !std::isfinite(t.shaped_r)) {
       return Status::Invalid(at + "non-finite value");
     }
     if (i > 0 && batch.transitions[i - 1].s_next != t.s) return Status::Invalid(at + "does not continue from the previous step");

@@ -5,16 +5,12 @@
 
 namespace ddpgfd::msgs {
 
-namespace {
-
-bool AllFinite(const std::vector<float>& v) {
-  for (float x : v) {
+bool AllFinite(const std::vector<float>& values) {
+  for (float x : values) {
     if (!std::isfinite(x)) return false;
   }
   return true;
 }
-
-}  // namespace
 
 Status TransitionFromMessage(const ddpgfd_msgs::transition_t& m, int obs_dim, int act_dim, core::Transition* out) {
   if (m.obs_dim != obs_dim || m.act_dim != act_dim) {

@@ -20,6 +20,9 @@ Status TransitionFromMessage(const ddpgfd_msgs::transition_t& m, int obs_dim, in
 Status TransitionsFromBatch(const ddpgfd_msgs::transition_batch_t& batch, int obs_dim, int act_dim,
                             std::vector<core::Transition>* out);
 
+// Every value finite (what a message off the wire must show before use).
+bool AllFinite(const std::vector<float>& values);
+
 // Native form onto the wire; `shaped_r` rides along (reports, logs).
 ddpgfd_msgs::transition_t TransitionToMessage(const core::Transition& t, float shaped_r);
 
