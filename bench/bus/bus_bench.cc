@@ -31,7 +31,7 @@ struct Sample {
 
 bus::BusConfig ConfigFor(const std::string& transport) {
   bus::BusConfig config;
-  if (transport == "in_process") config.transport = "in_process";
+  if (transport == "in_process") config.transport = bus::TransportKind::kInProcess;
   return config;
 }
 

@@ -18,10 +18,10 @@ Bus::~Bus() = default;
 
 Transport& Bus::TransportFor(BusKind bus) {
   std::lock_guard lock(transports_mutex_);
-  if (config_.transport == "in_process") bus = BusKind::kLcmTraining;  // one transport serves all
+  if (config_.transport == TransportKind::kInProcess) bus = BusKind::kLcmTraining;  // one transport serves all
   auto& transport = transports_[bus];
   if (!transport) {
-    if (config_.transport == "in_process") {
+    if (config_.transport == TransportKind::kInProcess) {
       transport = std::make_unique<InProcessTransport>();
     } else if (bus == BusKind::kDds) {
       transport = std::make_unique<DdsTransport>(config_.dds_domain_id, config_.dds_config);

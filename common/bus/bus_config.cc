@@ -14,10 +14,13 @@ void ValidateLcmUrl(const std::string& url, const std::string& key) {
 
 }  // namespace
 
+const std::vector<std::pair<std::string_view, TransportKind>>& TransportNames() {
+  static const std::vector<std::pair<std::string_view, TransportKind>> names{{"network", TransportKind::kNetwork},
+                                                                         {"in_process", TransportKind::kInProcess}};
+  return names;
+}
+
 void BusConfig::Validate() const {
-  if (transport != "network" && transport != "in_process") {
-    throw StartupError("bus.transport: unknown value '" + transport + "' (network, in_process)");
-  }
   ValidateLcmUrl(lcm_robot_url, "bus.lcm_robot_url");
   ValidateLcmUrl(lcm_training_url, "bus.lcm_training_url");
   if (lcm_robot_url == lcm_training_url) {
@@ -30,7 +33,7 @@ void BusConfig::Validate() const {
 }
 
 void RegisterBusConfig(ConfigRegistry& registry, BusConfig& config) {
-  registry.Add("bus.transport", &config.transport, "network | in_process");
+  registry.AddEnum("bus.transport", &config.transport, TransportNames(), "the buses");
   registry.Add("bus.lcm_robot_url", &config.lcm_robot_url, "LCM URL of robot traffic");
   registry.Add("bus.lcm_training_url", &config.lcm_training_url, "LCM URL of training traffic");
   registry.Add("bus.dds_domain_id", &config.dds_domain_id, "Cyclone DDS domain id");

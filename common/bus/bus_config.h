@@ -2,16 +2,22 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "common/bus/channels.h"
 #include "common/config/config_registry.h"
 
 namespace ddpgfd::bus {
 
+enum class TransportKind { kNetwork, kInProcess };
+const std::vector<std::pair<std::string_view, TransportKind>>& TransportNames();  // "network", "in_process"
+
 struct BusConfig {
-  // "network": LCM and Cyclone DDS as the channel table says. "in_process": every
+  // kNetwork: LCM and Cyclone DDS as the channel table says. kInProcess: every
   // channel inside this process (unit tests, single-process runs).
-  std::string transport = "network";
+  TransportKind transport = TransportKind::kNetwork;
   // Robot and training traffic on different groups/ports, so the 1 kHz loop
   // never decodes bulk data. ttl=0 keeps traffic on this host; recv_buf_size is
   // capped by net.core.rmem_max (deploy/sysctl).

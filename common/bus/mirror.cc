@@ -62,7 +62,7 @@ Mirror::Mirror(Bus& bus, MirrorConfig config)
 Mirror::~Mirror() {
   subscriptions_.clear();  // no more OnMessage calls
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
@@ -70,7 +70,7 @@ Mirror::~Mirror() {
 }
 
 void Mirror::OnMessage(Lane& lane, std::span<const uint8_t> payload) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   lane.stats.received++;
   if (lane.pending) lane.stats.skipped++;
   const int64_t now = MonotonicNs();
@@ -85,7 +85,7 @@ void Mirror::OnMessage(Lane& lane, std::span<const uint8_t> payload) {
 }
 
 void Mirror::FlushLoop() {
-  std::unique_lock lock(mutex_);
+  MutexLock lock(mutex_);
   while (!stop_) {
     // Sleep until the earliest pending message is due.
     int64_t next_due = std::numeric_limits<int64_t>::max();
@@ -102,15 +102,15 @@ void Mirror::FlushLoop() {
       }
     }
     if (next_due == std::numeric_limits<int64_t>::max()) {
-      wake_.wait(lock);
+      lock.Wait(wake_);
     } else {
-      wake_.wait_for(lock, std::chrono::nanoseconds(next_due - now));
+      lock.WaitFor(wake_, std::chrono::nanoseconds(next_due - now));
     }
   }
 }
 
 MirrorStats Mirror::Stats(const std::string& channel) const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   const auto it = lanes_.find(channel);
   return it == lanes_.end() ? MirrorStats{} : it->second->stats;
 }

@@ -4,12 +4,12 @@
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "common/bus/bus.h"
+#include "common/mutex.h"
 #include "common/config/config_registry.h"
 
 namespace ddpgfd::bus {
@@ -43,19 +43,20 @@ class Mirror {
   Mirror(const Mirror&) = delete;
   Mirror& operator=(const Mirror&) = delete;
 
-  MirrorStats Stats(const std::string& channel) const;
+  MirrorStats Stats(const std::string& channel) const EXCLUDES(mutex_);
   const std::vector<std::string>& channels() const { return config_.channels; }
 
  private:
   struct Lane;
-  void OnMessage(Lane& lane, std::span<const uint8_t> payload);
-  void FlushLoop();
+  void OnMessage(Lane& lane, std::span<const uint8_t> payload) EXCLUDES(mutex_);
+  void FlushLoop() EXCLUDES(mutex_);
 
   MirrorConfig config_;
   int64_t min_interval_ns_;
-  mutable std::mutex mutex_;
+  mutable Mutex mutex_;
   std::condition_variable wake_;
-  bool stop_ = false;
+  bool stop_ GUARDED_BY(mutex_) = false;
+  // Fixed after construction; each Lane's contents are read and written under mutex_.
   std::map<std::string, std::unique_ptr<Lane>> lanes_;
   std::vector<Subscription> subscriptions_;
   std::thread flush_thread_;

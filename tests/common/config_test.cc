@@ -105,7 +105,7 @@ TEST_F(ConfigTest, OutOfRangeValueFailsNamingIt) {
 TEST_F(ConfigTest, WrongTypesAndBadValuesFailNamingTheKey) {
   EXPECT_NE(LoadError("[bus]\ndds_domain_id = \"seven\"\n").find("bus.dds_domain_id: expected an integer"),
             std::string::npos);
-  EXPECT_NE(LoadError("[bus]\ntransport = \"carrier_pigeon\"\n").find("bus.transport: unknown value"),
+  EXPECT_NE(LoadError("[bus]\ntransport = \"carrier_pigeon\"\n").find("bus.transport: 'carrier_pigeon' is not one of network | in_process"),
             std::string::npos);
   EXPECT_NE(LoadError("[bus]\nlcm_robot_url = \"http://x\"\n").find("bus.lcm_robot_url"), std::string::npos);
   EXPECT_NE(LoadError("[channels.ROBOT_STATE]\ndurability = \"transient_local\"\n")

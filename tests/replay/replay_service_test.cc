@@ -23,7 +23,7 @@ core::Episode MakeEpisode(int steps) {
 
 bus::BusConfig InProcess() {
   bus::BusConfig c;
-  c.transport = "in_process";
+  c.transport = bus::TransportKind::kInProcess;
   return c;
 }
 

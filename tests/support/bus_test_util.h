@@ -73,7 +73,7 @@ inline bool WaitUntilLive(bus::Bus& bus, int64_t timeout_ms = 5000) {
 // Bus configs of the three transports, as the tests use them.
 inline bus::BusConfig InProcessConfig() {
   bus::BusConfig c;
-  c.transport = "in_process";
+  c.transport = bus::TransportKind::kInProcess;
   return c;
 }
 inline bus::BusConfig AllOnLcmConfig() {

@@ -1,5 +1,7 @@
 #include "tools/demos/demo_recorder.h"
 
+#include "common/seed.h"
+
 #include "common/error.h"
 #include "sim/environment.h"
 #include "sim/insertion_env.h"
@@ -41,7 +43,7 @@ core::DemoSet RecordDemos(const std::string& task, int count, uint64_t seed) {
       throw StartupError("demos: the " + task + " demonstrator succeeded only " + std::to_string(set.episodes.size()) +
                          " times in " + std::to_string(set.attempts) + " attempts");
     }
-    const uint64_t episode_seed = 500'000 + seed * 10'000 + static_cast<uint64_t>(set.attempts++);
+    const uint64_t episode_seed = DeriveSeed(seed, "demonstrations", static_cast<uint64_t>(set.attempts++));
     demonstrator->Reset(episode_seed);
     bool success = false;
     auto episode = RunEpisode(*env, env->Reset(episode_seed), [&](const std::vector<float>& o) { return demonstrator->Act(o); },
