@@ -5,6 +5,7 @@ target_link_libraries(bus_peer PRIVATE ddpgfd::bus)
 # Unit tests (in-process; those that open LCM/DDS sockets run in a namespace).
 ddpgfd_add_test(message_checks_test SOURCES common/message_checks_test.cc DEPS ddpgfd::lcmtypes)
 ddpgfd_add_test(config_test SOURCES common/config_test.cc DEPS ddpgfd::bus)
+ddpgfd_add_test(config_types_test SOURCES common/config_types_test.cc DEPS ddpgfd::common)
 ddpgfd_add_test(channel_table_test SOURCES common/channel_table_test.cc DEPS ddpgfd::bus)
 ddpgfd_add_test(bus_roundtrip_test SOURCES common/bus_roundtrip_test.cc DEPS ddpgfd::bus NETNS)
 ddpgfd_add_test(bus_decode_errors_test SOURCES common/bus_decode_errors_test.cc DEPS ddpgfd::bus NETNS)
