@@ -54,6 +54,8 @@ ddpgfd_add_test(transition_message_test SOURCES msgs/transition_message_test.cc 
 ddpgfd_add_test(ddpgfd_update_test SOURCES learner/ddpgfd_update_test.cc DEPS ddpgfd::learner)
 ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::train TIMEOUT 300 LABELS learning)
 
+ddpgfd_add_test(safety_pipeline_test SOURCES safety/pipeline_test.cc DEPS ddpgfd::safety_math LABELS safety)
+
 ddpgfd_add_test(insertion_env_test SOURCES sim/insertion_env_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)
 ddpgfd_add_test(demo_log_test SOURCES msgs/demo_log_test.cc DEPS ddpgfd::demos LABELS sim)
 

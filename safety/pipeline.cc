@@ -1,0 +1,106 @@
+#include "safety/pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ddpgfd::safety {
+
+bool AllFinite(const JointArray& x) {
+  return std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); });
+}
+
+JointArray FilterForce(const JointArray& tau_ext, const ForceTermConfig& c, JointArray& filter) {
+  if (!AllFinite(tau_ext)) return filter;
+  for (size_t j = 0; j < kJoints; ++j) {
+    const double t = tau_ext[j];
+    const double banded = std::abs(t) <= c.deadband ? 0.0 : t - std::copysign(c.deadband, t);
+    filter[j] = c.lowpass_alpha * banded + (1.0 - c.lowpass_alpha) * filter[j];
+  }
+  return filter;
+}
+
+JointArray Blend(const JointArray& u_agent, const JointArray& f, const ForceTermConfig& c) {
+  JointArray u{};
+  for (size_t j = 0; j < kJoints; ++j) {
+    const double agent = std::isfinite(u_agent[j]) ? u_agent[j] : 0.0;
+    u[j] = c.k_a * agent + c.k_f * f[j];
+  }
+  return u;
+}
+
+JointArray ClampVelocity(const JointArray& u, const JointLimits& l) {
+  JointArray out{};
+  for (size_t j = 0; j < kJoints; ++j) out[j] = std::isfinite(u[j]) ? std::clamp(u[j], -l.v_max[j], l.v_max[j]) : 0.0;
+  return out;
+}
+
+double StoppingSpeed(double distance, double a_max, double j_max, double dt) {
+  if (!(distance > 0.0)) return 0.0;
+  // Solve v tau + v^2 / (2 a) = d for v >= 0, tau = 2 a / j + dt.
+  const double tau = 2.0 * a_max / j_max + dt;
+  return a_max * (-tau + std::sqrt(tau * tau + 2.0 * distance / a_max));
+}
+
+PipelineFault SoftJointLimits(const JointArray& q, JointArray& u, const JointLimits& l) {
+  PipelineFault fault = PipelineFault::kNone;
+  for (int j = 0; j < kJoints; ++j) {
+    const auto i = static_cast<size_t>(j);
+    const double lo = l.soft_min(j), hi = l.soft_max(j);
+    const double up = StoppingSpeed(hi - q[i], l.a_max[i], l.j_max[i]);    // 0 past the soft max
+    const double down = StoppingSpeed(q[i] - lo, l.a_max[i], l.j_max[i]);  // 0 past the soft min
+    u[i] = std::clamp(u[i], -down, up);
+    if (q[i] > l.q_max[i] - l.hard_margin || q[i] < l.q_min[i] + l.hard_margin) fault = PipelineFault::kHardLimit;
+  }
+  return fault;
+}
+
+Motion LimitRate(const JointArray& u, const Motion& previous, const JointLimits& l, double dt) {
+  Motion out;
+  for (size_t j = 0; j < kJoints; ++j) {
+    const double v0 = previous.v[j], a0 = previous.a[j], jj = l.j_max[j], jdt = jj * dt;
+    // From acceleration a, ramping it to 0 at the jerk limit adds
+    // a^2 / (2 j) + |a| dt / 2 of velocity: the most acceleration that still
+    // stops changing within `room` of velocity.
+    const double half = jdt / 2.0;
+    auto brake = [&](double room) { return -half + std::sqrt(half * half + 2.0 * jj * std::max(room, 0.0)); };
+    const double dv = u[j] - v0;
+    // Towards the target without overshooting it, and never towards more than
+    // v_max (a target that drops while accelerating must not push v past it).
+    // The braking curve is planned to v_max - margin: ticks round it by up to
+    // about j dt^2, and the margin keeps that rounding below v_max.
+    const double margin = 2.0 * jdt * dt;
+    const double up = std::min({l.a_max[j], brake(l.v_max[j] - margin - v0), dv >= 0 ? brake(dv) : l.a_max[j]});
+    const double down = std::min({l.a_max[j], brake(l.v_max[j] - margin + v0), dv <= 0 ? brake(-dv) : l.a_max[j]});
+    double a = std::clamp(dv / dt, -down, up);
+    a = std::clamp(a, a0 - jdt, a0 + jdt);       // jerk
+    a = std::clamp(a, -l.a_max[j], l.a_max[j]);  // acceleration
+    // Velocity last: the braking bounds above keep this from cutting in
+    // (which would break the jerk limit) except for rounding.
+    const double v = std::clamp(v0 + a * dt, -l.v_max[j], l.v_max[j]);
+    out.v[j] = v;
+    out.a[j] = (v - v0) / dt;
+  }
+  return out;
+}
+
+PipelineOutput Step(const PipelineInput& in, const JointLimits& l, const ForceTermConfig& c, PipelineState& s) {
+  PipelineOutput out;
+  JointArray u{};
+  if (!AllFinite(in.q)) {
+    out.fault = PipelineFault::kNonFiniteState;  // u stays 0: decelerate to rest
+  } else {
+    const JointArray f = FilterForce(in.tau_ext, c, s.force_filter);
+    if (in.agent_active) u = Blend(in.u_agent, f, c);
+    u = ClampVelocity(u, l);
+    out.fault = SoftJointLimits(in.q, u, l);
+  }
+  s.motion = LimitRate(u, s.motion, l);
+  if (!AllFinite(s.motion.v) || !AllFinite(s.motion.a)) {
+    s.motion = Motion{};
+    out.fault = PipelineFault::kNonFiniteOutput;
+  }
+  out.v = s.motion.v;
+  return out;
+}
+
+}  // namespace ddpgfd::safety
