@@ -1,0 +1,117 @@
+#include "msgs/robot_bus_auth.h"
+
+#include <openssl/crypto.h>
+#include <openssl/evp.h>
+#include <openssl/hmac.h>
+#include <sys/stat.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+namespace ddpgfd::msgs {
+
+std::array<uint8_t, 32> HmacSha256(std::span<const uint8_t> key, std::span<const uint8_t> data) {
+  std::array<uint8_t, 32> out{};
+  unsigned int length = 0;
+  HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), data.data(), data.size(), out.data(), &length);
+  return out;
+}
+
+namespace {
+
+// channel || 0x00 || payload: the channel is part of what is signed, so a
+// state message cannot be replayed as a command.
+std::vector<uint8_t> SignedBytes(std::string_view channel, std::span<const uint8_t> payload) {
+  std::vector<uint8_t> bytes(channel.begin(), channel.end());
+  bytes.push_back(0);
+  bytes.insert(bytes.end(), payload.begin(), payload.end());
+  return bytes;
+}
+
+int HexDigit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+}  // namespace
+
+Mac ComputeMac(const Key& key, std::string_view channel, std::span<const uint8_t> payload) {
+  const auto full = HmacSha256(key, SignedBytes(channel, payload));
+  Mac mac{};
+  std::copy(full.begin(), full.begin() + kMacBytes, mac.begin());
+  return mac;
+}
+
+bool MacMatches(const Key& key, std::string_view channel, std::span<const uint8_t> payload, const Mac& mac) {
+  const Mac expected = ComputeMac(key, channel, payload);
+  return CRYPTO_memcmp(expected.data(), mac.data(), kMacBytes) == 0;
+}
+
+StatusOr<KeyRing> KeyRing::Load(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) return Status::Invalid("key file " + path + ": cannot be read");
+  if ((st.st_mode & (S_IRWXG | S_IRWXO)) != 0) {
+    return Status::Invalid("key file " + path + ": readable by others than its owner (chmod 600 it)");
+  }
+  std::ifstream in(path);
+  if (!in) return Status::Invalid("key file " + path + ": cannot be opened");
+  KeyRing ring;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::istringstream fields(line);
+    std::string role, hex, extra;
+    if (!(fields >> role)) continue;  // blank or comment
+    const std::string at = "key file " + path + " line " + std::to_string(number) + ": ";
+    if (!(fields >> hex) || (fields >> extra)) return Status::Invalid(at + "expected 'ROLE HEX'");
+    if (hex.size() != 64) return Status::Invalid(at + "a key is 64 hex digits (32 bytes)");
+    Key key{};
+    for (size_t i = 0; i < key.size(); ++i) {
+      const int hi = HexDigit(hex[2 * i]), lo = HexDigit(hex[2 * i + 1]);
+      if (hi < 0 || lo < 0) return Status::Invalid(at + "not a hex digit");
+      key[i] = static_cast<uint8_t>(hi * 16 + lo);
+    }
+    if (!ring.keys_.emplace(role, key).second) return Status::Invalid(std::string(at).append("role '").append(role) + "' twice");
+  }
+  if (ring.keys_.empty()) return Status::Invalid("key file " + path + ": no keys");
+  return ring;
+}
+
+const Key* KeyRing::Find(const std::string& role) const {
+  const auto it = keys_.find(role);
+  return it == keys_.end() ? nullptr : &it->second;
+}
+
+ReplayGuard::Verdict ReplayGuard::Check(int32_t source_id, int64_t session_id, int64_t seq, int64_t utime,
+                                        int64_t now_utime) {
+  if (utime < now_utime - max_skew_us_ || utime > now_utime + max_skew_us_) return Verdict::kClockSkew;
+  Source* source = nullptr;
+  for (auto& s : sources_) {
+    if (s.used && s.id == source_id) source = &s;
+  }
+  if (source == nullptr) {
+    for (auto& s : sources_) {
+      if (!s.used) {
+        s = Source{source_id, session_id, seq, utime, true};
+        return Verdict::kAccepted;
+      }
+    }
+    return Verdict::kTooManySources;
+  }
+  if (session_id != source->session) {
+    // A new session must be newer than everything of the current one.
+    if (utime <= source->utime) return Verdict::kOldSession;
+    *source = Source{source_id, session_id, seq, utime, true};
+    return Verdict::kAccepted;
+  }
+  if (seq <= source->seq) return Verdict::kReplayed;
+  source->seq = seq;
+  source->utime = utime;
+  return Verdict::kAccepted;
+}
+
+}  // namespace ddpgfd::msgs
