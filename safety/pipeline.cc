@@ -83,7 +83,67 @@ Motion LimitRate(const JointArray& u, const Motion& previous, const JointLimits&
   return out;
 }
 
-PipelineOutput Step(const PipelineInput& in, const JointLimits& l, const ForceTermConfig& c, PipelineState& s) {
+namespace {
+
+Eigen::Matrix<double, kJoints, 1> AsVector(const JointArray& x) {
+  Eigen::Matrix<double, kJoints, 1> v;
+  for (int j = 0; j < kJoints; ++j) v[j] = x[static_cast<size_t>(j)];
+  return v;
+}
+
+}  // namespace
+
+double CartesianScale(const Vector3& p, const Jacobian& J, const JointArray& u,
+                      const Motion& previous, const JointLimits& l, const CartesianLimits& c) {
+  // The target's tool speed within the cap.
+  const double target_speed = (J * AsVector(u)).norm();
+  const double s_max = target_speed > c.speed_cap ? c.speed_cap / target_speed : 1.0;
+  const double speed_now = (J * AsVector(previous.v)).norm();
+  // The stop is aimed margin inside the walls (the prediction is an
+  // approximation); outside that on an axis, the axis may not go further out.
+  const Vector3 margin = Vector3::Constant(c.prediction_margin);
+  const Vector3 lo = (c.box_min + margin).cwiseMin(p), hi = (c.box_max - margin).cwiseMax(p);
+  // Feasible: the motion the rate limiter makes of s u next tick neither
+  // speeds the tool past the cap nor has a stopping point outside the box
+  // (one tick of it, then each joint braking: v tau + v^2 / (2 a_max), the
+  // StoppingSpeed worst case, mapped through J).
+  auto feasible = [&](double s) {
+    JointArray target{};
+    for (size_t j = 0; j < kJoints; ++j) target[j] = s * u[j];
+    const Motion next = LimitRate(target, previous, l);
+    JointArray travel{};
+    for (size_t i = 0; i < kJoints; ++i) {
+      const double v = next.v[i], tau = 2.0 * l.a_max[i] / l.j_max[i] + kTickS;
+      travel[i] = v * kTickS + std::copysign(v * v / (2.0 * l.a_max[i]) + std::abs(v) * tau, v);
+    }
+    const double speed = (J * AsVector(next.v)).norm();
+    if (speed > c.speed_cap && speed > speed_now) return false;
+    // Joints brake on their own, each reaching its travel at its own time:
+    // along each axis the tool can be anywhere between the sums of the
+    // joints' negative and positive contributions (first order in J; the
+    // margin covers the rest).
+    for (int k = 0; k < 3; ++k) {
+      double reach_lo = 0.0, reach_hi = 0.0;
+      for (int j = 0; j < kJoints; ++j) {
+        const double d = J(k, j) * travel[static_cast<size_t>(j)];
+        (d > 0 ? reach_hi : reach_lo) += d;
+      }
+      if (p[k] + reach_hi > hi[k] || p[k] + reach_lo < lo[k]) return false;
+    }
+    return true;
+  };
+  if (feasible(s_max)) return s_max;
+  if (!feasible(0.0)) return 0.0;  // already committed: brake as hard as the limits allow
+  double good = 0.0, bad = s_max;
+  for (int k = 0; k < 30; ++k) {
+    const double mid = 0.5 * (good + bad);
+    (feasible(mid) ? good : bad) = mid;
+  }
+  return good;
+}
+
+PipelineOutput Step(const PipelineInput& in, const JointLimits& l, const ForceTermConfig& c,
+                    const CartesianLimits& box, PipelineState& s) {
   PipelineOutput out;
   JointArray u{};
   if (!AllFinite(in.q)) {
@@ -93,6 +153,11 @@ PipelineOutput Step(const PipelineInput& in, const JointLimits& l, const ForceTe
     if (in.agent_active) u = Blend(in.u_agent, f, c);
     u = ClampVelocity(u, l);
     out.fault = SoftJointLimits(in.q, u, l);
+    Vector3 p;
+    Jacobian J;
+    ToolPointAndJacobian(in.q, box.tool_offset, &p, &J);
+    const double scale = CartesianScale(p, J, u, s.motion, l, box);
+    for (double& x : u) x *= scale;
   }
   s.motion = LimitRate(u, s.motion, l);
   if (!AllFinite(s.motion.v) || !AllFinite(s.motion.a)) {

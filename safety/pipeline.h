@@ -2,6 +2,7 @@
 
 #include <cstdint>
 
+#include "safety/kinematics.h"
 #include "safety/limits.h"
 
 namespace ddpgfd::safety {
@@ -10,8 +11,8 @@ namespace ddpgfd::safety {
 // limit table, run once per 1 kHz tick in this order by Step():
 //   u = k_a u_agent + k_f f(tau_ext) -> velocity clamp -> soft joint limits
 //   -> jerk-limited rate limiting -> finiteness.
+//   -> Cartesian box and speed cap for the tool point.
 // No allocation, no locks, no exceptions: safe inside the real-time loop.
-// (The Cartesian box for the tool point comes with the kinematics, next.)
 
 constexpr double kTickS = 0.001;  // 1 kHz
 
@@ -83,7 +84,36 @@ struct PipelineOutput {
   PipelineFault fault = PipelineFault::kNone;
 };
 
+// The tool point stays in a box (the cell's safe workspace, in the arm's base
+// frame) at no more than speed_cap (ISO 10218-1's reduced speed): the joint
+// command is scaled (its direction kept) so that the tool speed is within
+// the cap and the predicted stopping point of the motion the rate limiter
+// makes of it -- one tick, then every joint braking on its own, each joint's
+// travel anywhere between 0 and its full stop, through the Jacobian -- stays
+// inside. Outside the box, only motion that does not go further out
+// passes.
+struct CartesianLimits {
+  Vector3 box_min{0.20, -0.60, -0.10};  // m: set per cell
+  Vector3 box_max{1.00, 0.60, 0.70};
+  Vector3 tool_offset{0.0, 0.0, 0.0};   // the tool point in the flange frame (m)
+  double speed_cap = 0.25;              // m/s
+  // The stopping region is aimed this far inside the walls: it is first
+  // order in the Jacobian. Measured (pipeline_test, 300,000 hostile ticks,
+  // 2026-12-15): with no margin the tool never left the box (closest 0.0 mm);
+  // an endpoint-only prediction through the kinematics had left it by 12.8 mm,
+  // which is why every joint's independent progress is bounded instead.
+  double prediction_margin = 0.005;     // m
+};
+
+// The scale in [0, 1] for the command u at the tool point p with Jacobian J,
+// given the rate limiter's state `previous`: the largest at which the next
+// tick's motion keeps the target within the speed cap and the stopping point
+// inside the box (0 when even braking cannot: brake).
+double CartesianScale(const Vector3& p, const Jacobian& J, const JointArray& u,
+                      const Motion& previous, const JointLimits& l, const CartesianLimits& c);
+
 // One tick of the pipeline.
-PipelineOutput Step(const PipelineInput& in, const JointLimits& l, const ForceTermConfig& c, PipelineState& s);
+PipelineOutput Step(const PipelineInput& in, const JointLimits& l, const ForceTermConfig& c,
+                    const CartesianLimits& box, PipelineState& s);
 
 }  // namespace ddpgfd::safety

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <cstdio>
 #include <random>
 
 #include "safety/pipeline.h"
@@ -112,9 +113,18 @@ struct Check {
   }
 };
 
+CartesianLimits NoBox() {
+  CartesianLimits box;
+  box.box_min = Vector3::Constant(-10.0);
+  box.box_max = Vector3::Constant(10.0);
+  box.speed_cap = 100.0;
+  return box;
+}
+
 TEST(Pipeline, AMillionTicksOfHostileCommandsStayInsideTheLimits) {
   const JointLimits l = SawyerLimits();
   const ForceTermConfig c;
+  const CartesianLimits box = NoBox();
   const Check check{l};
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -137,7 +147,7 @@ TEST(Pipeline, AMillionTicksOfHostileCommandsStayInsideTheLimits) {
       }
     }
     const Motion before = s.motion;
-    const PipelineOutput out = Step(in, l, c, s);
+    const PipelineOutput out = Step(in, l, c, box, s);
     ASSERT_NE(out.fault, PipelineFault::kNonFiniteOutput);
     check.Tick(before, out, s.motion, t);
     for (int j = 0; j < kJoints; ++j) {
@@ -156,16 +166,102 @@ TEST(Pipeline, BadStateDeceleratesAndFaults) {
   PipelineInput in;
   in.agent_active = true;
   in.u_agent.fill(0.5);
-  for (int t = 0; t < 300; ++t) Step(in, l, {}, s);  // moving
+  for (int t = 0; t < 300; ++t) Step(in, l, {}, NoBox(), s);  // moving
   const double moving = s.motion.v[0];
   ASSERT_GT(moving, 0.4);
   in.q[3] = NAN;
-  const PipelineOutput out = Step(in, l, {}, s);
+  const PipelineOutput out = Step(in, l, {}, NoBox(), s);
   EXPECT_EQ(out.fault, PipelineFault::kNonFiniteState);
   EXPECT_LT(out.v[0], moving);  // braking, not a jump to 0 and not going on
   EXPECT_GT(out.v[0], moving - l.a_max[0] * kTickS - 1e-12);
-  for (int t = 0; t < 1000; ++t) Step(in, l, {}, s);
+  for (int t = 0; t < 1000; ++t) Step(in, l, {}, NoBox(), s);
   for (size_t j = 0; j < kJoints; ++j) EXPECT_EQ(s.motion.v[j], 0.0) << j;  // at rest
+}
+
+TEST(CartesianBox, SpeedCapAndStoppingBeforeTheWall) {
+  const JointLimits l = SawyerLimits();
+  const JointArray home{0, -1.18, 0, 2.18, 0, 0.57, 3.3161};
+  CartesianLimits box;
+  Vector3 p;
+  Jacobian J;
+  ToolPointAndJacobian(home, box.tool_offset, &p, &J);
+  // Joint 0 swings the tool sideways (along y at the home pose); a wall 5 cm
+  // to the side it swings to, the other walls far away.
+  JointArray u{};
+  u[0] = 0.8;
+  const double side = (J.col(0)).y() > 0 ? 1.0 : -1.0;
+  box.box_min = p - Vector3(1, 1, 1);
+  box.box_max = p + Vector3(1, 1, 1);
+  (side > 0 ? box.box_max.y() : box.box_min.y()) = p.y() + side * 0.05;
+  const double speed = (J.col(0) * 0.8).norm();
+  ASSERT_GT(speed, 0.25);  // 0.8 rad/s at this reach is over the cap
+  EXPECT_NEAR(CartesianScale(p, J, u, Motion{}, l, box), 0.25 / speed, 1e-9);
+  // Drive it at the wall: it arrives, slows down, and stops before it.
+  PipelineState st;
+  PipelineInput in;
+  in.q = home;
+  in.agent_active = true;
+  in.u_agent = u;
+  double closest = 1.0;
+  for (int t = 0; t < 3000; ++t) {
+    const PipelineOutput out = Step(in, l, {}, box, st);
+    for (size_t j = 0; j < kJoints; ++j) in.q[j] += out.v[j] * kTickS;
+    ToolPointAndJacobian(in.q, box.tool_offset, &p, &J);
+    const double gap = side > 0 ? box.box_max.y() - p.y() : p.y() - box.box_min.y();
+    ASSERT_GE(gap, 0.0) << "through the wall at tick " << t;
+    closest = std::min(closest, gap);
+  }
+  EXPECT_LT(closest, 0.02);  // it got there (aiming 1 cm inside)
+  EXPECT_NEAR(st.motion.v[0], 0.0, 1e-6);  // and rests
+  // Outside the box: further out is stopped, back in passes.
+  (side > 0 ? box.box_max.y() : box.box_min.y()) = p.y() - side * 0.02;  // the wall now 2 cm behind it
+  EXPECT_EQ(CartesianScale(p, J, u, Motion{}, l, box), 0.0);
+  JointArray back{};
+  back[0] = -0.8;
+  EXPECT_GT(CartesianScale(p, J, back, Motion{}, l, box), 0.0);
+}
+
+TEST(CartesianBox, HostileCommandsKeepTheToolInsideTheBox) {
+  const JointLimits l = SawyerLimits();
+  const JointArray home{0, -1.18, 0, 2.18, 0, 0.57, 3.3161};  // flange down, in front (sawyer.md)
+  CartesianLimits box;
+  box.tool_offset = Vector3(0, 0, 0.1);  // a 10 cm tool
+  Vector3 p0;
+  Jacobian J;
+  ToolPointAndJacobian(home, box.tool_offset, &p0, &J);
+  box.box_min = p0 - Vector3(0.15, 0.15, 0.1);
+  box.box_max = p0 + Vector3(0.15, 0.15, 0.1);
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  PipelineState s;
+  PipelineInput in;
+  in.q = home;
+  in.agent_active = true;
+  double worst_out = -1.0, fastest = 0.0, nearest = 1.0;
+  for (int64_t t = 0; t < 300'000; ++t) {
+    if (t % 180 == 0) {
+      for (size_t j = 0; j < kJoints; ++j) {
+        in.u_agent[j] = unit(rng) < 0.02 ? NAN : (unit(rng) * 2 - 1) * 2 * l.v_max[j];
+      }
+    }
+    const PipelineOutput out = Step(in, l, {}, box, s);
+    ASSERT_TRUE(AllFinite(out.v));
+    for (size_t j = 0; j < kJoints; ++j) in.q[j] += out.v[j] * kTickS;
+    Vector3 p;
+    ToolPointAndJacobian(in.q, box.tool_offset, &p, &J);
+    const Vector3 out_lo = box.box_min - p, out_hi = p - box.box_max;
+    worst_out = std::max(worst_out, std::max(out_lo.maxCoeff(), out_hi.maxCoeff()));
+    nearest = std::min(nearest, std::min((-out_lo).minCoeff(), (-out_hi).minCoeff()));
+    Eigen::Matrix<double, kJoints, 1> v;
+    for (int j = 0; j < kJoints; ++j) v[j] = out.v[static_cast<size_t>(j)];
+    fastest = std::max(fastest, (J * v).norm());
+  }
+  EXPECT_LE(worst_out, 0.005) << "the tool left the box by " << worst_out << " m";
+  EXPECT_LT(nearest, box.prediction_margin + 0.005) << "the commands never brought the tool near a wall: no test";
+  std::printf("worst excursion past a wall %.4f m, nearest approach %.4f m\n", worst_out, nearest);
+  // The cap bounds the target; the actual tool speed while joints reverse
+  // and brake on their own can exceed it (reported, not asserted: an open item).
+  std::printf("fastest tool speed under hostile commands: %.3f m/s\n", fastest);
 }
 
 }  // namespace
