@@ -55,6 +55,7 @@ ddpgfd_add_test(nstep_test SOURCES core/nstep_test.cc DEPS ddpgfd::core)
 ddpgfd_add_test(policy_weights_test SOURCES msgs/policy_weights_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(transition_message_test SOURCES msgs/transition_message_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(robot_bus_auth_test SOURCES msgs/robot_bus_auth_test.cc DEPS ddpgfd::msgs)
+ddpgfd_add_test(robot_bus_messages_test SOURCES msgs/robot_bus_messages_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(ddpgfd_update_test SOURCES learner/ddpgfd_update_test.cc DEPS ddpgfd::learner)
 ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::train TIMEOUT 300 LABELS learning)
 

@@ -104,21 +104,20 @@ TYPED_TEST(MessageChecksTest, CorruptedCopiesNeverDecodeOutOfBounds) {
 }
 
 TEST(MessageChecks, HugeArrayLengthIsMalformed) {
-  ddpgfd_msgs::robot_state_t state{};
-  state.num_joints = 7;
-  state.q.assign(7, 0.1);
-  state.qd.assign(7, 0.2);
-  state.tau.assign(7, 0.3);
-  state.tau_ext.assign(7, 0.4);
-  auto bytes = Encode(state);
-  ASSERT_EQ(CheckEncoded<ddpgfd_msgs::robot_state_t>(bytes.data(), bytes.size()), CheckResult::kOk);
-  // num_joints sits after the fingerprint (8), utime (8), seq (8) and mode (1).
-  constexpr size_t kNumJoints = 25;
-  ASSERT_EQ(bytes[kNumJoints + 3], 7);
+  ddpgfd_msgs::priority_update_t update{};
+  update.num_items = 7;
+  update.keys.resize(7);
+  update.priorities.assign(7, 0.5f);
+  auto bytes = Encode(update);
+  ASSERT_EQ(CheckEncoded<ddpgfd_msgs::priority_update_t>(bytes.data(), bytes.size()), CheckResult::kOk);
+  // num_items sits after the fingerprint (8), utime (8), seq (8), learner_id (4),
+  // learner_step (8) and request_id (8).
+  constexpr size_t kNumItems = 44;
+  ASSERT_EQ(bytes[kNumItems + 3], 7);
   for (const uint32_t hostile : {0x7fffffffu, 0x20000000u, 0x80000000u, 8u}) {
     auto copy = bytes;
-    for (size_t k = 0; k < 4; ++k) copy[kNumJoints + k] = static_cast<uint8_t>(hostile >> (24 - 8 * k));
-    EXPECT_EQ(CheckEncoded<ddpgfd_msgs::robot_state_t>(copy.data(), copy.size()), CheckResult::kMalformed)
+    for (size_t k = 0; k < 4; ++k) copy[kNumItems + k] = static_cast<uint8_t>(hostile >> (24 - 8 * k));
+    EXPECT_EQ(CheckEncoded<ddpgfd_msgs::priority_update_t>(copy.data(), copy.size()), CheckResult::kMalformed)
         << std::hex << hostile;
   }
 }
