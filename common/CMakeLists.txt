@@ -1,7 +1,7 @@
 ddpgfd_add_library(common
   SOURCES time.cc logging.cc config/config_registry.cc process/child_process.cc process/signal_wait.cc
-          process/run_service.cc
-  DEPS spdlog::spdlog CLI11::CLI11 PkgConfig::TOMLPP Threads::Threads)
+          process/run_service.cc rt/realtime.cc rt/periodic_ticker.cc rt/latency_histogram.cc rt/wakeup.cc
+  DEPS spdlog::spdlog CLI11::CLI11 PkgConfig::TOMLPP Threads::Threads ${CMAKE_DL_LIBS})
 
 ddpgfd_add_library(bus
   SOURCES bus/channel_spec.cc bus/channels.cc bus/bus_config.cc bus/bus.cc
@@ -9,3 +9,9 @@ ddpgfd_add_library(bus
   DEPS ddpgfd::common ddpgfd::lcmtypes CycloneDDS::ddsc)
 # The envelope's C code is compiled once, here; only dds_transport.cc uses it.
 target_link_libraries(ddpgfd_bus PRIVATE ddpgfd_dds_envelope)
+
+# The allocation counter for the real-time loops' no-allocation checks
+# (LD_PRELOAD; common/rt/realtime.h). Shared, and linked into nothing.
+add_library(ddpgfd_malloc_counter SHARED rt/malloc_counter.cc)
+target_compile_options(ddpgfd_malloc_counter PRIVATE -fno-builtin)
+target_link_libraries(ddpgfd_malloc_counter PRIVATE ${CMAKE_DL_LIBS})

@@ -2,13 +2,20 @@
 
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
+#include <fcntl.h>
 #include <openssl/hmac.h>
+#include <openssl/rand.h>
+#include <unistd.h>
 #include <sys/stat.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <vector>
+
+#include "common/error.h"
 
 namespace ddpgfd::msgs {
 
@@ -112,6 +119,44 @@ ReplayGuard::Verdict ReplayGuard::Check(int32_t source_id, int64_t session_id, i
   source->seq = seq;
   source->utime = utime;
   return Verdict::kAccepted;
+}
+
+}  // namespace ddpgfd::msgs
+
+namespace ddpgfd::msgs {
+
+Status WriteNewKeyFile(const std::string& path) {
+  // Created owner-only before anything secret is written into it.
+  const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return Status::Invalid("key file " + path + ": cannot be created (" + std::strerror(errno) + ")");
+  std::string text = "# ddpgfd robot-bus keys (HMAC-SHA256, one per role). Keep it secret: mode 0600.\n";
+  for (const char* role : kRobotBusRoles) {
+    Key key{};
+    if (RAND_bytes(key.data(), static_cast<int>(key.size())) != 1) {
+      close(fd);
+      return Status::Error(Status::Code::kIoError, "key file " + path + ": no random bytes from OpenSSL");
+    }
+    text.append(role).append(" ");
+    static constexpr char kHex[] = "0123456789abcdef";
+    for (const uint8_t b : key) text.append(1, kHex[b >> 4]).append(1, kHex[b & 15]);
+    text.append("\n");
+  }
+  const bool written = write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  const bool closed = close(fd) == 0;
+  if (!written || !closed) return Status::Error(Status::Code::kIoError, "key file " + path + ": write failed");
+  return Status::Ok();
+}
+
+}  // namespace ddpgfd::msgs
+
+namespace ddpgfd::msgs {
+
+Key RoleKey(const std::string& key_file, const std::string& role) {
+  StatusOr<KeyRing> ring = KeyRing::Load(key_file);
+  if (!ring.ok()) throw StartupError(ring.status().message());
+  const Key* key = ring->Find(role);
+  if (key == nullptr) throw StartupError("key file " + key_file + ": no key for role '" + role + "'");
+  return *key;
 }
 
 }  // namespace ddpgfd::msgs

@@ -33,6 +33,13 @@ bool MacMatches(const Key& key, std::string_view channel, std::span<const uint8_
 // one line per role, "ROLE HEX" with 64 hex digits; '#' starts a comment. The
 // file must be readable by its owner only (mode 0600 or stricter): anyone who
 // can read a key can command the arm.
+// The roles of the robot bus, each with its own key.
+inline constexpr const char* kRobotBusRoles[] = {"driver", "safety", "actor", "operator"};
+
+// Writes a new key file at `path` (which must not exist yet), mode 0600: a
+// fresh random key (OpenSSL RAND_bytes) for every role of kRobotBusRoles.
+Status WriteNewKeyFile(const std::string& path);
+
 class KeyRing {
  public:
   static StatusOr<KeyRing> Load(const std::string& path);
@@ -42,6 +49,10 @@ class KeyRing {
  private:
   std::map<std::string, Key> keys_;
 };
+
+// The key of `role` from `key_file`, for a process's start-up: throws
+// StartupError naming the file (and the role when it is missing).
+Key RoleKey(const std::string& key_file, const std::string& role);
 
 // Per source: a message is accepted only from the source's current session,
 // with a seq above every one accepted before, and a timestamp within

@@ -42,6 +42,8 @@ ChannelTable ChannelTable::Default() {
   t.specs_.push_back(Spec(kRobotCommand, BusKind::kLcmRobot, Qos::BestEffort(1)));
   t.specs_.push_back(Spec(kAgentCommand, BusKind::kLcmRobot, Qos::BestEffort(1)));
   t.specs_.push_back(Spec(kSafetyStatus, BusKind::kLcmRobot, Qos::BestEffort(8)));
+  // Operator commands are rare; a few queued so that none is lost behind another.
+  t.specs_.push_back(Spec(kSafetyControl, BusKind::kLcmRobot, Qos::BestEffort(4)));
   t.specs_.push_back(Spec(kBenchLcm, BusKind::kLcmTraining, Qos::BestEffort(4096)));
   t.specs_.push_back(Spec(kBenchDds, BusKind::kDds, Qos::ReliableKeepAll(256)));
   return t;

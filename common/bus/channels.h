@@ -20,6 +20,7 @@
 #include "lcmtypes/ddpgfd_msgs/replay_stats_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/robot_command_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/robot_state_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/safety_control_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/safety_status_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/sample_request_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/sample_response_t.hpp"
@@ -46,6 +47,7 @@ inline constexpr Channel<ddpgfd_msgs::robot_state_t> kRobotState{"ROBOT_STATE"};
 inline constexpr Channel<ddpgfd_msgs::robot_command_t> kRobotCommand{"ROBOT_COMMAND"};
 inline constexpr Channel<ddpgfd_msgs::agent_command_t> kAgentCommand{"AGENT_COMMAND"};
 inline constexpr Channel<ddpgfd_msgs::safety_status_t> kSafetyStatus{"SAFETY_STATUS"};
+inline constexpr Channel<ddpgfd_msgs::safety_control_t> kSafetyControl{"SAFETY_CONTROL"};
 // The bus benchmark, one channel per bus.
 inline constexpr Channel<ddpgfd_msgs::bench_payload_t> kBenchLcm{"BENCH_LCM"};
 inline constexpr Channel<ddpgfd_msgs::bench_payload_t> kBenchDds{"BENCH_DDS"};

@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <iostream>
+#include <sstream>
 
 namespace ddpgfd {
 
@@ -113,8 +114,13 @@ void ConfigRegistry::LoadFile(const std::string& path) {
                 items.push_back(*s);
               } else if (const auto i = item.value_exact<int64_t>()) {
                 items.push_back(std::to_string(*i));  // a list of integers (layer widths)
+              } else if (const auto d = item.value_exact<double>()) {
+                std::ostringstream exact;  // a list of numbers (limit tables): every digit kept
+                exact.precision(17);
+                exact << *d;
+                items.push_back(exact.str());
               } else {
-                throw StartupError(where + ": expected a list of strings or integers");
+                throw StartupError(where + ": expected a list of strings or numbers");
               }
             }
             field->second.set_list(items, where);

@@ -31,8 +31,9 @@ bool ConfigAsBool(const ConfigValue& value, const std::string& key);
 // Unknown keys and values of the wrong type fail with a StartupError naming the key.
 class ConfigRegistry {
  public:
-  // T: std::string, bool, int32_t, int64_t, float, double, std::vector<std::string> or
-  // std::vector<int32_t> (layer widths: parsed and range-checked here, once).
+  // T: std::string, bool, int32_t, int64_t, float, double, std::vector<std::string>,
+  // std::vector<int32_t> (layer widths) or std::vector<double> (limit tables,
+  // boxes): parsed and range-checked here, once.
   template <typename T>
   void Add(const std::string& key, T* field, const std::string& help);
 

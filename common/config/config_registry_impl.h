@@ -32,6 +32,19 @@ void ConfigRegistry::Add(const std::string& key, T* field, const std::string& he
       for (size_t i = 0; i < field->size(); ++i) s += (i ? ", " : "") + std::to_string((*field)[i]);
       return s + "]";
     };
+  } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+    f.set_list = [field](const std::vector<std::string>& v, const std::string& where) {
+      std::vector<double> parsed;
+      for (const auto& item : v) parsed.push_back(ConfigAsDouble(ConfigValue(item), where));
+      *field = std::move(parsed);
+    };
+    f.show = [field] {
+      std::ostringstream out;
+      out << "[";
+      for (size_t i = 0; i < field->size(); ++i) out << (i ? ", " : "") << (*field)[i];
+      out << "]";
+      return out.str();
+    };
   } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
     f.set_list = [field](const std::vector<std::string>& v, const std::string&) { *field = v; };
     f.show = [field] {
@@ -72,7 +85,8 @@ void ConfigRegistry::Add(const std::string& key, T* field, const std::string& he
   f.add_flag = [flag_value](CLI::App& app, const std::string& flag, const std::string& h) {
     CLI::Option* option = app.add_option(flag, *flag_value, h);
     // A flag given twice: the last one wins (scripts pass defaults, users append overrides).
-    if constexpr (!std::is_same_v<T, std::vector<std::string>> && !std::is_same_v<T, std::vector<int32_t>>) option->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    if constexpr (!std::is_same_v<T, std::vector<std::string>> && !std::is_same_v<T, std::vector<int32_t>> &&
+                  !std::is_same_v<T, std::vector<double>>) option->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   };
   f.apply_flag = [field, flag_value] {
     if (flag_value->has_value()) *field = **flag_value;

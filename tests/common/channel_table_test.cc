@@ -26,7 +26,7 @@ TEST(ChannelTable, DefaultsFollowTheDesign) {
   EXPECT_EQ(weights.qos.durability, Durability::kTransientLocal);
   EXPECT_EQ(weights.qos.history, History::kKeepLast);
   EXPECT_EQ(weights.qos.depth, 1);
-  for (const char* name : {"ROBOT_STATE", "ROBOT_COMMAND", "AGENT_COMMAND", "SAFETY_STATUS"}) {
+  for (const char* name : {"ROBOT_STATE", "ROBOT_COMMAND", "AGENT_COMMAND", "SAFETY_STATUS", "SAFETY_CONTROL"}) {
     EXPECT_EQ(table.Get(name).bus, BusKind::kLcmRobot) << name;
   }
   for (const char* name : {"EPISODE_REPORT", "LEARNER_STATS", "REPLAY_STATS", "ACTOR_STATS"}) {

@@ -19,11 +19,13 @@ const std::vector<std::pair<std::string_view, Colour>> kColours{{"red", Colour::
 struct Fields {
   Colour colour = Colour::kRed;
   std::vector<int32_t> widths{64, 64};
+  std::vector<double> box{0.0, 0.0, 0.0};
 };
 
 void Register(ConfigRegistry& r, Fields& f) {
   r.AddEnum("colour", &f.colour, kColours, "a colour");
   r.Add("widths", &f.widths, "layer widths");
+  r.Add("box", &f.box, "a box corner");
 }
 
 std::string WriteFile(const std::string& name, const std::string& text) {
@@ -58,6 +60,20 @@ TEST(ConfigTypes, EnumsAndWidthsFromFlags) {
   ApplyFlags(r, {"--colour", "green", "--widths", "8", "4"});
   EXPECT_EQ(f.colour, Colour::kGreen);
   EXPECT_EQ(f.widths, (std::vector<int32_t>{8, 4}));
+}
+
+TEST(ConfigTypes, ListsOfNumbersFromAFileAndFlags) {
+  Fields f;
+  ConfigRegistry r;
+  Register(r, f);
+  r.LoadFile(WriteFile("box", "box = [0.25, -0.5, 1]\n"));
+  EXPECT_EQ(f.box, (std::vector<double>{0.25, -0.5, 1.0}));
+  ApplyFlags(r, {"--box", "1.5", "2", "-3e-2"});
+  EXPECT_EQ(f.box, (std::vector<double>{1.5, 2.0, -0.03}));
+  Fields g;
+  ConfigRegistry bad;
+  Register(bad, g);
+  EXPECT_THROW(bad.LoadFile(WriteFile("bad_box", "box = [0.25, \"far\"]\n")), StartupError);
 }
 
 TEST(ConfigTypes, BadValuesNameTheKeyAndTheChoices) {

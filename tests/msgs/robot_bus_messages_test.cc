@@ -6,6 +6,8 @@
 #include "lcmtypes/ddpgfd_msgs/agent_command_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/robot_command_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/robot_state_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/safety_control_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/safety_status_t.hpp"
 #include "msgs/robot_bus_messages.h"
 
 namespace ddpgfd::msgs {
@@ -29,7 +31,8 @@ bool Decode(const std::vector<uint8_t>& bytes, T* m) {
 
 template <typename T>
 class RobotBusMessages : public ::testing::Test {};
-using Types = ::testing::Types<ddpgfd_msgs::agent_command_t, ddpgfd_msgs::robot_command_t, ddpgfd_msgs::robot_state_t>;
+using Types = ::testing::Types<ddpgfd_msgs::agent_command_t, ddpgfd_msgs::robot_command_t, ddpgfd_msgs::robot_state_t,
+                               ddpgfd_msgs::safety_status_t, ddpgfd_msgs::safety_control_t>;
 TYPED_TEST_SUITE(RobotBusMessages, Types);
 
 TYPED_TEST(RobotBusMessages, SignedOverTheWireAndTamperingRefused) {
@@ -41,7 +44,6 @@ TYPED_TEST(RobotBusMessages, SignedOverTheWireAndTamperingRefused) {
   m.seq = 42;
   m.source_id = 3;
   m.session_id = 77;
-  m.qd[2] = 0.25;
   SignMessage(m, "CHANNEL", key);
   const auto bytes = Encode(m);
   TypeParam received{};
