@@ -61,6 +61,8 @@ ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::
 
 ddpgfd_add_test(safety_pipeline_test SOURCES safety/pipeline_test.cc DEPS ddpgfd::safety_math LABELS safety)
 ddpgfd_add_test(safety_kinematics_test SOURCES safety/kinematics_test.cc DEPS ddpgfd::safety_math ddpgfd::sim LABELS safety)
+ddpgfd_add_test(gate_supervisor_test SOURCES safety/gate_supervisor_test.cc DEPS ddpgfd::safety_math LABELS safety)
+ddpgfd_add_test(gate_loop_test SOURCES safety/gate_loop_test.cc DEPS ddpgfd::safety LABELS safety)
 
 ddpgfd_add_test(insertion_env_test SOURCES sim/insertion_env_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)
 ddpgfd_add_test(demo_log_test SOURCES msgs/demo_log_test.cc DEPS ddpgfd::demos LABELS sim)
