@@ -37,6 +37,26 @@ foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinToleranc
   set_tests_properties(stack_test.${case} PROPERTIES TIMEOUT 420 LABELS "integration;netns")
 endforeach()
 
+# The safety gate and the driver against the MuJoCo twin: one ctest (and
+# network namespace) per case.
+add_executable(robot_agent support/robot_agent.cc)
+ddpgfd_target_options(robot_agent)
+target_link_libraries(robot_agent PRIVATE ddpgfd::robot_tools)
+add_executable(safety_twin_test integration/safety_twin_test.cc)
+ddpgfd_target_options(safety_twin_test)
+target_link_libraries(safety_twin_test PRIVATE ddpgfd::bus ddpgfd::msgs GTest::gtest GTest::gtest_main)
+target_compile_definitions(safety_twin_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(safety_twin_test ddpgfd ddpgfd-safety ddpgfd-driver robot_agent)
+foreach(case ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms DriverStoppedTheGateFaultsWithin11ms
+        GateKilledTheDriverDeceleratesWithin6msAndRestsWithin100ms GateStalledLikeABuildStallsItTurnsTheStallIntoAFault
+        A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSay
+        EarlyAndHostileCommandsAreDroppedAndCounted
+        TheScriptedDemonstratorInsertsThePegThroughTheGate)
+  add_test(NAME safety_twin_test.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:safety_twin_test> --gtest_filter=SafetyTwin.${case})
+  set_tests_properties(safety_twin_test.${case} PROPERTIES TIMEOUT 180 LABELS "integration;netns;safety")
+endforeach()
+
 # Start-up failures of every main: exit 2 and a line naming the cause.
 add_test(NAME exit_codes_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/exit_codes_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(exit_codes_test PROPERTIES TIMEOUT 300 LABELS integration)
@@ -61,8 +81,23 @@ ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::
 
 ddpgfd_add_test(safety_pipeline_test SOURCES safety/pipeline_test.cc DEPS ddpgfd::safety_math LABELS safety)
 ddpgfd_add_test(safety_kinematics_test SOURCES safety/kinematics_test.cc DEPS ddpgfd::safety_math ddpgfd::sim LABELS safety)
+
+# Robot driver: the watchdog (pure), the MuJoCo twin with an injected clock,
+# the loop tick by tick (its no-allocation check under the allocation
+# counter), and the I/O ends in-process.
+ddpgfd_add_test(driver_watchdog_test SOURCES robot_driver/driver_watchdog_test.cc DEPS ddpgfd::robot_driver LABELS robot_driver)
+ddpgfd_add_test(mujoco_twin_test SOURCES robot_driver/mujoco_twin_test.cc DEPS ddpgfd::robot_driver LABELS robot_driver sim)
+ddpgfd_add_test(driver_loop_test SOURCES robot_driver/driver_loop_test.cc DEPS ddpgfd::robot_driver LABELS robot_driver)
+set_tests_properties(driver_loop_test PROPERTIES ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:ddpgfd_malloc_counter>")
+add_dependencies(driver_loop_test ddpgfd_malloc_counter)
+ddpgfd_add_test(driver_io_test SOURCES robot_driver/driver_io_test.cc DEPS ddpgfd::robot_driver LABELS robot_driver)
+# End robot driver.
 ddpgfd_add_test(gate_supervisor_test SOURCES safety/gate_supervisor_test.cc DEPS ddpgfd::safety_math LABELS safety)
 ddpgfd_add_test(gate_loop_test SOURCES safety/gate_loop_test.cc DEPS ddpgfd::safety LABELS safety)
+# Under the interposed allocation counter (glibc has no malloc hooks).
+ddpgfd_add_test(gate_loop_allocations_test SOURCES safety/gate_loop_allocations_test.cc DEPS ddpgfd::safety LABELS safety)
+set_tests_properties(gate_loop_allocations_test PROPERTIES ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:ddpgfd_malloc_counter>")
+add_dependencies(gate_loop_allocations_test ddpgfd_malloc_counter)
 
 ddpgfd_add_test(insertion_env_test SOURCES sim/insertion_env_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)
 ddpgfd_add_test(demo_log_test SOURCES msgs/demo_log_test.cc DEPS ddpgfd::demos LABELS sim)

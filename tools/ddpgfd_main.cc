@@ -1,7 +1,9 @@
 // ddpgfd: the project's command line. `ddpgfd train ...` trains in one process
 // (or, with --distributed, launches the stack as processes);
 // `ddpgfd demos ...` records demonstrations into a log; `ddpgfd normalizer`
-// writes a task's observation normaliser for ddpgfd-learner.
+// writes a task's observation normaliser for ddpgfd-learner; `ddpgfd safety
+// keys|clear` makes the robot bus's key file and clears a gate fault;
+// `ddpgfd robot-demo` drives the arm through the gate with the demonstrator.
 #include <spdlog/spdlog.h>
 
 #include <unistd.h>
@@ -11,8 +13,12 @@
 #include "common/error.h"
 #include "common/logging.h"
 #include "common/process/run_service.h"
+#include "common/bus/bus.h"
 #include "msgs/demo_log.h"
+#include "msgs/robot_bus_auth.h"
 #include "tools/demos/demo_recorder.h"
+#include "tools/robot/operator_clear.h"
+#include "tools/robot/robot_demo.h"
 #include "tools/train/distributed_trainer.h"
 #include "tools/train/in_process_trainer.h"
 #include "tools/train/task_normalizer.h"
@@ -58,7 +64,58 @@ int main(int argc, char** argv) {
   std::string normalizer_task = "peg", normalizer_out;
   normalizer_cmd->add_option("--task", normalizer_task, "task: slot, peg, drive, clip, cable")->capture_default_str();
   normalizer_cmd->add_option("--out", normalizer_out, "the network file to write")->required();
+  // The robot bus: the operator's clear, the key file, the demonstrator as a robot actor.
+  bus::BusConfig robot_bus;
+  CLI::App* safety_cmd = app.add_subcommand("safety", "the safety gate: key file, operator commands");
+  safety_cmd->require_subcommand(1);
+  CLI::App* keys_cmd = safety_cmd->add_subcommand("keys", "write a new robot-bus key file (a random key per role, mode 0600)");
+  std::string keys_out;
+  keys_cmd->add_option("--out", keys_out, "the key file to create (must not exist)")->required();
+  CLI::App* clear_cmd = safety_cmd->add_subcommand(
+      "clear", "ask the gate to clear its fault (granted only at rest, cause gone, fault >= 1 s old; then HOLD)");
+  robot_tools::ClearOptions clear;
+  clear_cmd->add_option("--key-file", clear.key_file, "robot-bus key file (operator and safety keys)")->required();
+  clear_cmd->add_option("--operator-id", clear.operator_id, "this operator's source id")->capture_default_str();
+  clear_cmd->add_option("--timeout-s", clear.timeout_s, "how long to wait for the gate")->capture_default_str()->check(CLI::PositiveNumber);
+  CLI::App* demo_cmd = app.add_subcommand(
+      "robot-demo", "drive the arm through the safety gate with the scripted demonstrator (AGENT_COMMAND at --rate-hz)");
+  robot_tools::DemoOptions demo;
+  int64_t robot_demo_seed = 1;
+  demo_cmd->add_option("--key-file", demo.key_file, "robot-bus key file (actor, safety and driver keys)")->required();
+  demo_cmd->add_option("--task", demo.task, "task: peg, drive, clip, cable (the scene the driver runs)")->capture_default_str();
+  demo_cmd->add_option("--seed", robot_demo_seed, "the scene's seed (the twin's twin.seed)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  demo_cmd->add_option("--actor-id", demo.actor_id, "this actor's source id (in the gate's safety.actor_ids)")->capture_default_str();
+  demo_cmd->add_option("--rate-hz", demo.rate_hz, "command rate")->capture_default_str()->check(CLI::Range(0.1, 100.0));
+  demo_cmd->add_option("--max-steps", demo.max_steps, "commands before giving up")->capture_default_str()->check(CLI::Range(1, 100000));
+  for (CLI::App* cmd : {clear_cmd, demo_cmd}) {
+    cmd->add_option("--lcm-robot-url", robot_bus.lcm_robot_url, "LCM URL of the robot bus")->capture_default_str();
+  }
   if (auto code = ParseCommandLine(app, registry, argc, argv, train_cmd)) return *code;
+  if (keys_cmd->parsed()) {
+    return ExitCodeOf([&] {
+      if (Status s = msgs::WriteNewKeyFile(keys_out); !s.ok()) throw StartupError(s.message());
+      std::printf("wrote %s: keys for the roles driver, safety, actor, operator (mode 0600)\n", keys_out.c_str());
+      return 0;
+    });
+  }
+  if (clear_cmd->parsed()) {
+    return ExitCodeOf([&] {
+      SetupLogging("ddpgfd", "warn");
+      bus::Bus bus(robot_bus);
+      return robot_tools::ClearFault(bus, clear);
+    });
+  }
+  if (demo_cmd->parsed()) {
+    return ExitCodeOf([&] {
+      SetupLogging("ddpgfd", "info");
+      demo.seed = static_cast<uint64_t>(robot_demo_seed);
+      bus::Bus bus(robot_bus);
+      const robot_tools::DemoResult r = robot_tools::RunRobotDemo(bus, demo);
+      std::printf("robot demo: %s (%s) after %d commands at %.2f Hz, goal distance %.4f\n",
+                  r.success ? "success" : "no success", r.reason.c_str(), r.steps, r.rate_hz, r.goal_distance);
+      return r.success ? 0 : 1;
+    });
+  }
   if (normalizer_cmd->parsed()) {
     return ExitCodeOf([&] {
       SetupLogging("ddpgfd", "info");
