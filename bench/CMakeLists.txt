@@ -25,3 +25,8 @@ add_executable(bench_stack stack/stack_bench.cc)
 ddpgfd_target_options(bench_stack)
 target_link_libraries(bench_stack PRIVATE ddpgfd::bus ddpgfd::learner ddpgfd::replay ddpgfd::sim ddpgfd::train CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(bench_stack ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor)
+
+add_executable(bench_safety safety/safety_bench.cc)
+ddpgfd_target_options(bench_safety)
+target_link_libraries(bench_safety PRIVATE ddpgfd::bus ddpgfd::msgs ddpgfd::train CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(bench_safety ddpgfd ddpgfd-safety ddpgfd-driver ddpgfd-replay ddpgfd-learner ddpgfd-actor ddpgfd_malloc_counter)

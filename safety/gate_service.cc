@@ -124,6 +124,7 @@ void GateService::OnCommand(const agent_command_t& m) {
   c.serial = ++command_serial_;
   CopyJoints(m.qd, c.qd);
   loop_.command_mailbox().Publish(mail);
+  commands_taken_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void GateService::OnControl(const safety_control_t& m) {
@@ -148,6 +149,7 @@ ddpgfd_msgs::safety_status_t GateService::MakeStatus(const LoopOutput& o, int64_
   s.missed_ticks = o.missed_ticks;
   s.wakeup_p50_us = static_cast<float>(loop_.wakeup_lateness().Quantile(0.50));
   s.wakeup_p99_us = static_cast<float>(loop_.wakeup_lateness().Quantile(0.99));
+  s.wakeup_p999_us = static_cast<float>(loop_.wakeup_lateness().Quantile(0.999));
   s.wakeup_max_us = static_cast<float>(loop_.wakeup_lateness().max_us());
   s.compute_p99_us = static_cast<float>(loop_.compute_time().Quantile(0.99));
   s.state_to_command_p99_us = static_cast<float>(state_to_command_us_.Quantile(0.99));
@@ -155,7 +157,7 @@ ddpgfd_msgs::safety_status_t GateService::MakeStatus(const LoopOutput& o, int64_
   s.loop_minor_faults = o.minor_faults;
   s.states_accepted = state_counters_.accepted.load(std::memory_order_relaxed);
   s.state_gaps = o.counters.state_gaps;
-  s.commands_accepted = command_counters_.accepted.load(std::memory_order_relaxed);
+  s.commands_accepted = commands_taken_.load(std::memory_order_relaxed);  // authentic and for this session
   auto sum = [&](std::atomic<int64_t> msgs::RobotBusCounters::*field) {
     return (state_counters_.*field).load(std::memory_order_relaxed) +
            (command_counters_.*field).load(std::memory_order_relaxed) +

@@ -39,14 +39,11 @@ endforeach()
 
 # The safety gate and the driver against the MuJoCo twin: one ctest (and
 # network namespace) per case.
-add_executable(robot_agent support/robot_agent.cc)
-ddpgfd_target_options(robot_agent)
-target_link_libraries(robot_agent PRIVATE ddpgfd::robot_tools)
 add_executable(safety_twin_test integration/safety_twin_test.cc)
 ddpgfd_target_options(safety_twin_test)
 target_link_libraries(safety_twin_test PRIVATE ddpgfd::bus ddpgfd::msgs GTest::gtest GTest::gtest_main)
-target_compile_definitions(safety_twin_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}")
-add_dependencies(safety_twin_test ddpgfd ddpgfd-safety ddpgfd-driver robot_agent)
+target_compile_definitions(safety_twin_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}" DDPGFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(safety_twin_test ddpgfd ddpgfd-safety ddpgfd-driver)
 foreach(case ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms DriverStoppedTheGateFaultsWithin11ms
         GateKilledTheDriverDeceleratesWithin6msAndRestsWithin100ms GateStalledLikeABuildStallsItTurnsTheStallIntoAFault
         A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSay
@@ -91,6 +88,7 @@ ddpgfd_add_test(driver_loop_test SOURCES robot_driver/driver_loop_test.cc DEPS d
 set_tests_properties(driver_loop_test PROPERTIES ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:ddpgfd_malloc_counter>")
 add_dependencies(driver_loop_test ddpgfd_malloc_counter)
 ddpgfd_add_test(driver_io_test SOURCES robot_driver/driver_io_test.cc DEPS ddpgfd::robot_driver LABELS robot_driver)
+ddpgfd_add_test(driver_service_test SOURCES robot_driver/driver_service_test.cc DEPS ddpgfd::robot_driver LABELS robot_driver)
 # End robot driver.
 ddpgfd_add_test(gate_supervisor_test SOURCES safety/gate_supervisor_test.cc DEPS ddpgfd::safety_math LABELS safety)
 ddpgfd_add_test(gate_loop_test SOURCES safety/gate_loop_test.cc DEPS ddpgfd::safety LABELS safety)

@@ -13,12 +13,14 @@
 #include "common/error.h"
 #include "common/logging.h"
 #include "common/process/run_service.h"
+#include "common/process/signal_wait.h"
 #include "common/bus/bus.h"
 #include "msgs/demo_log.h"
 #include "msgs/robot_bus_auth.h"
 #include "tools/demos/demo_recorder.h"
 #include "tools/robot/operator_clear.h"
 #include "tools/robot/robot_demo.h"
+#include "tools/robot/robot_jog.h"
 #include "tools/train/distributed_trainer.h"
 #include "tools/train/in_process_trainer.h"
 #include "tools/train/task_normalizer.h"
@@ -87,7 +89,16 @@ int main(int argc, char** argv) {
   demo_cmd->add_option("--actor-id", demo.actor_id, "this actor's source id (in the gate's safety.actor_ids)")->capture_default_str();
   demo_cmd->add_option("--rate-hz", demo.rate_hz, "command rate")->capture_default_str()->check(CLI::Range(0.1, 100.0));
   demo_cmd->add_option("--max-steps", demo.max_steps, "commands before giving up")->capture_default_str()->check(CLI::Range(1, 100000));
-  for (CLI::App* cmd : {clear_cmd, demo_cmd}) {
+  CLI::App* jog_cmd = app.add_subcommand("robot-jog", "move one joint through the safety gate (AGENT_COMMAND at --rate-hz)");
+  robot_tools::JogOptions jog;
+  jog_cmd->add_option("--key-file", jog.key_file, "robot-bus key file (actor, safety and driver keys)")->required();
+  jog_cmd->add_option("--actor-id", jog.actor_id, "this actor's source id (in the gate's safety.actor_ids)")->capture_default_str();
+  jog_cmd->add_option("--joint", jog.joint, "joint 0..6")->capture_default_str()->check(CLI::Range(0, 6));
+  jog_cmd->add_option("--velocity", jog.velocity, "rad/s (the gate limits it)")->capture_default_str();
+  jog_cmd->add_option("--flip-s", jog.flip_s, "reverse every this many seconds (0: never)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  jog_cmd->add_option("--rate-hz", jog.rate_hz, "command rate")->capture_default_str()->check(CLI::Range(0.1, 100.0));
+  jog_cmd->add_option("--seconds", jog.seconds, "stop after (0: on SIGINT/SIGTERM)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  for (CLI::App* cmd : {clear_cmd, demo_cmd, jog_cmd}) {
     cmd->add_option("--lcm-robot-url", robot_bus.lcm_robot_url, "LCM URL of the robot bus")->capture_default_str();
   }
   if (auto code = ParseCommandLine(app, registry, argc, argv, train_cmd)) return *code;
@@ -103,6 +114,15 @@ int main(int argc, char** argv) {
       SetupLogging("ddpgfd", "warn");
       bus::Bus bus(robot_bus);
       return robot_tools::ClearFault(bus, clear);
+    });
+  }
+  if (jog_cmd->parsed()) {
+    return ExitCodeOf([&] {
+      SetupLogging("ddpgfd", "info");
+      BlockTerminationSignals();
+      bus::Bus bus(robot_bus);
+      robot_tools::JogJoint(bus, jog);
+      return 0;
     });
   }
   if (demo_cmd->parsed()) {

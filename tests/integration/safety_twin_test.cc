@@ -41,7 +41,10 @@ using ddpgfd_msgs::safety_status_t;
 const std::string kBin = DDPGFD_BINARY_DIR;
 constexpr int64_t kMs = 1000;  // us
 constexpr int kWrist = 6;      // joint 7: turning it does not move the flange point
-constexpr double kWristSpeed = -0.5;
+// The twin's wrist (armature 1 kg m^2, 9 N m, kv 40: sim/models/sawyer_common.xml)
+// brakes at ~9 rad/s^2 with a 25 ms servo lag: from 0.25 rad/s it is at rest
+// within ~90 ms of a hold.
+constexpr double kWristSpeed = -0.25;
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path);
@@ -49,6 +52,8 @@ std::string Slurp(const std::string& path) {
   s << in.rdbuf();
   return s.str();
 }
+
+double Ms(int64_t us) { return static_cast<double>(us) / 1e3; }
 
 double MaxSpeed(const double (&qd)[7]) {
   double m = 0;
@@ -111,8 +116,8 @@ class SafetyTwin : public ::testing::Test {
     return Start("safety", a);
   }
   ChildProcess& StartAgent(int joint, double velocity) {
-    return Start("agent", {kBin + "/tests/robot_agent", Path("robot.keys"), "1", std::to_string(joint),
-                           std::to_string(velocity), "6"});
+    return Start("agent", {kBin + "/tools/ddpgfd", "robot-jog", "--key-file", Path("robot.keys"), "--joint",
+                           std::to_string(joint), "--velocity", std::to_string(velocity), "--rate-hz", "6"});
   }
 
   std::optional<safety_status_t> WaitForStatus(const std::function<bool(const safety_status_t&)>& done,
@@ -147,11 +152,11 @@ class SafetyTwin : public ::testing::Test {
   void StartMoving() {
     StartDriver();
     StartGate();
-    ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == safety_status_t::STATE_HOLD && s.states_accepted > 200; },
+    ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == +safety_status_t::STATE_HOLD && s.states_accepted > 200; },
                               20000))
         << "the gate never saw the driver's state";
     StartAgent(kWrist, kWristSpeed);
-    ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == safety_status_t::STATE_OK; }, 10000));
+    ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == +safety_status_t::STATE_OK; }, 10000));
     // At speed.
     const int64_t end = MonotonicNs() + 5'000'000'000;
     while (MonotonicNs() < end) {
@@ -161,18 +166,37 @@ class SafetyTwin : public ::testing::Test {
     }
     FAIL() << "the wrist never reached its commanded speed";
   }
-  // From the states after `t0`: when the wrist first slowed below `below` of
-  // its speed, and when the whole arm was first at rest (< 0.01 rad/s).
+  // From the states after `t0`: when the wrist first ran slower than its
+  // fastest since t0 by 0.0005 rad/s (the twin is noise-free: the first
+  // state of braking), and when the whole arm was first at rest (every joint
+  // below 0.01 rad/s).
   struct Stop {
     int64_t decelerating_us = -1, rest_us = -1;
+    double speed_before = 0;
   };
-  Stop MeasureStop(int64_t t0, double speed) {
+  Stop MeasureStop(int64_t t0) {
     Stop r;
+    {
+      MutexLock lock(mutex_);
+      for (const auto& s : states_) {
+        if (s.utime < t0) r.speed_before = std::abs(s.qd[kWrist]);
+      }
+    }
+    double fastest = r.speed_before;
     for (const auto& s : StatesSince(t0)) {
-      if (r.decelerating_us < 0 && std::abs(s.qd[kWrist]) < std::abs(speed) - 0.005) r.decelerating_us = s.utime - t0;
+      fastest = std::max(fastest, std::abs(s.qd[kWrist]));
+      if (r.decelerating_us < 0 && std::abs(s.qd[kWrist]) < fastest - 0.0005) r.decelerating_us = s.utime - t0;
       if (r.rest_us < 0 && MaxSpeed(s.qd) < 0.01) r.rest_us = s.utime - t0;
     }
     return r;
+  }
+
+  // The state stream around `t0`, for a failure's message.
+  void PrintTrace(int64_t t0) {
+    for (const auto& s : StatesSince(t0 - 3 * kMs)) {
+      if (s.utime > t0 + 150 * kMs) break;
+      std::printf("%+8.1f ms mode %d wrist %+.4f max %.4f\n", Ms(s.utime - t0), s.mode, s.qd[kWrist], MaxSpeed(s.qd));
+    }
   }
 
   fs::path dir_;
@@ -190,16 +214,17 @@ TEST_F(SafetyTwin, ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms) {
   const int64_t killed = NowUtime();
   processes_["agent"]->Signal(SIGKILL);
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
-  const Stop stop = MeasureStop(killed, kWristSpeed);
+  const Stop stop = MeasureStop(killed);
+  ASSERT_GT(stop.speed_before, 0.22);
   ASSERT_GE(stop.decelerating_us, 0);
   ASSERT_GE(stop.rest_us, 0);
-  std::printf("actor killed: decelerating after %.1f ms, at rest after %.1f ms\n", stop.decelerating_us / 1e3,
-              stop.rest_us / 1e3);
+  std::printf("actor killed: decelerating after %.1f ms, at rest after %.1f ms\n", Ms(stop.decelerating_us),
+              Ms(stop.rest_us));
   EXPECT_LE(stop.decelerating_us, 302 * kMs);
   EXPECT_LE(stop.rest_us, 500 * kMs);
   const auto status = LastStatus();
   ASSERT_TRUE(status);
-  EXPECT_EQ(status->state, safety_status_t::STATE_AGENT_STALE);  // at rest, not a fault
+  EXPECT_EQ(status->state, +safety_status_t::STATE_AGENT_STALE);  // at rest, not a fault
 }
 
 TEST_F(SafetyTwin, DriverStoppedTheGateFaultsWithin11ms) {
@@ -210,7 +235,7 @@ TEST_F(SafetyTwin, DriverStoppedTheGateFaultsWithin11ms) {
   processes_["driver"]->Signal(SIGCONT);
   ASSERT_TRUE(fault);
   EXPECT_EQ(fault->fault_code, 1);  // FAULT_STATE_STALE
-  std::printf("driver stopped: gate FAULT after %.1f ms\n", (fault->state_since_utime - stopped) / 1e3);
+  std::printf("driver stopped: gate FAULT after %.1f ms\n", Ms(fault->state_since_utime - stopped));
   EXPECT_LE(fault->state_since_utime - stopped, 11 * kMs);
 }
 
@@ -219,17 +244,19 @@ TEST_F(SafetyTwin, GateKilledTheDriverDeceleratesWithin6msAndRestsWithin100ms) {
   const int64_t killed = NowUtime();
   processes_["safety"]->Signal(SIGKILL);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const Stop stop = MeasureStop(killed, kWristSpeed);
+  const Stop stop = MeasureStop(killed);
+  ASSERT_GT(stop.speed_before, 0.22);
   ASSERT_GE(stop.decelerating_us, 0);
   ASSERT_GE(stop.rest_us, 0);
-  std::printf("gate killed: decelerating after %.1f ms, at rest after %.1f ms\n", stop.decelerating_us / 1e3,
-              stop.rest_us / 1e3);
+  std::printf("gate killed: decelerating after %.1f ms, at rest after %.1f ms\n", Ms(stop.decelerating_us),
+              Ms(stop.rest_us));
   EXPECT_LE(stop.decelerating_us, 6 * kMs);
   EXPECT_LE(stop.rest_us, 100 * kMs);
+  if (HasFailure()) PrintTrace(killed);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const auto last = StatesSince(NowUtime() - 10 * kMs);
   ASSERT_FALSE(last.empty());
-  EXPECT_EQ(last.back().mode, robot_state_t::MODE_FAULT);  // no command for > 20 ms
+  EXPECT_EQ(last.back().mode, +robot_state_t::MODE_FAULT);  // no command for > 20 ms
 }
 
 TEST_F(SafetyTwin, GateStalledLikeABuildStallsItTurnsTheStallIntoAFault) {
@@ -244,7 +271,7 @@ TEST_F(SafetyTwin, GateStalledLikeABuildStallsItTurnsTheStallIntoAFault) {
   ASSERT_TRUE(fault);
   EXPECT_TRUE(fault->fault_code == 7 || fault->fault_code == 1) << fault->fault_code;  // loop stall or stale state
   // Meanwhile the driver held on its own watchdog: decelerating within 6 ms.
-  const Stop stop = MeasureStop(stalled, kWristSpeed);
+  const Stop stop = MeasureStop(stalled);
   ASSERT_GE(stop.decelerating_us, 0);
   EXPECT_LE(stop.decelerating_us, 6 * kMs);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -257,7 +284,7 @@ TEST_F(SafetyTwin, A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSa
   // The twin pushes the plug with 40 N for 30 ms, 6 s after it starts.
   StartDriver({"--twin.push_at_s", "6", "--twin.push_force", "40", "0", "0", "--twin.push_duration_s", "0.03"});
   StartGate();
-  ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == safety_status_t::STATE_HOLD && s.states_accepted > 200; },
+  ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == +safety_status_t::STATE_HOLD && s.states_accepted > 200; },
                             20000));
   StartAgent(kWrist, kWristSpeed);
   const auto fault = WaitForStatus([](const auto& s) { return s.state == safety_status_t::STATE_FAULT; }, 20000);
@@ -271,10 +298,10 @@ TEST_F(SafetyTwin, A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSa
     }
   }
   ASSERT_GT(push, 0) << "the twin never reported the push";
-  std::printf("40 N push: FAULT_FORCE after %.1f ms\n", (fault->state_since_utime - push) / 1e3);
+  std::printf("40 N push: FAULT_FORCE after %.1f ms\n", Ms(fault->state_since_utime - push));
   EXPECT_LE(fault->state_since_utime - push, 7 * kMs);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const Stop stop = MeasureStop(push, kWristSpeed);
+  const Stop stop = MeasureStop(push);
   ASSERT_GE(stop.rest_us, 0);
   EXPECT_LE(stop.rest_us, 100 * kMs);
 
@@ -294,12 +321,12 @@ TEST_F(SafetyTwin, A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSa
   send_clear(actor_key_, forger);
   const auto forged = WaitForStatus([](const auto& s) { return s.rejected_mac >= 1; }, 2000);
   ASSERT_TRUE(forged);
-  EXPECT_EQ(forged->state, safety_status_t::STATE_FAULT);
+  EXPECT_EQ(forged->state, +safety_status_t::STATE_FAULT);
   msgs::SignedSender<safety_control_t> operator_sender(bus::kSafetyControl.name, operator_key_, 1, NowUtime());
   send_clear(operator_key_, operator_sender);
   const auto early = WaitForStatus([](const auto& s) { return s.clears_refused >= 1; }, 2000);
   ASSERT_TRUE(early);
-  EXPECT_EQ(early->state, safety_status_t::STATE_FAULT);
+  EXPECT_EQ(early->state, +safety_status_t::STATE_FAULT);
   // After 1 s, at rest, the push over: the operator's tool clears it, to HOLD.
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   ChildProcess clear({kBin + "/tools/ddpgfd", "safety", "clear", "--key-file", Path("robot.keys")}, Path("clear.log"));
@@ -332,7 +359,7 @@ TEST_F(SafetyTwin, EarlyAndHostileCommandsAreDroppedAndCounted) {
   }
   const auto early = WaitForStatus([](const auto& s) { return s.rejected_start_guard >= 1; }, 2000);
   ASSERT_TRUE(early) << "an early command was not refused";
-  EXPECT_EQ(early->state, safety_status_t::STATE_HOLD);
+  EXPECT_EQ(early->state, +safety_status_t::STATE_HOLD);
   ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.states_accepted > 500; }, 10000));
   const safety_status_t before = *LastStatus();
 
@@ -397,7 +424,7 @@ TEST_F(SafetyTwin, EarlyAndHostileCommandsAreDroppedAndCounted) {
   EXPECT_EQ(s.rejected_start_guard - before.rejected_start_guard, 1);
   EXPECT_GE(s.rejected_malformed - before.rejected_malformed, 1);
   // None of it faulted, stalled or moved the arm; the one good command (0 rad/s) was taken.
-  EXPECT_NE(s.state, safety_status_t::STATE_FAULT);
+  EXPECT_NE(s.state, +safety_status_t::STATE_FAULT);
   EXPECT_GT(s.ticks, before.ticks + 250);
   EXPECT_EQ(s.commands_accepted - before.commands_accepted, 1);
   for (const auto& st : StatesSince(NowUtime() - 200 * kMs)) EXPECT_LT(MaxSpeed(st.qd), 0.01);
@@ -406,7 +433,9 @@ TEST_F(SafetyTwin, EarlyAndHostileCommandsAreDroppedAndCounted) {
 
 TEST_F(SafetyTwin, TheScriptedDemonstratorInsertsThePegThroughTheGate) {
   StartDriver();
-  StartGate();
+  // Contact is the task: the insertion profile of the force limits (the
+  // defaults fault at the socket's rim, measured below).
+  StartGate({"--config", std::string(DDPGFD_SOURCE_DIR) + "/deploy/config/safety-contact.toml"});
   ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.states_accepted > 500; }, 20000));
   ChildProcess demo({kBin + "/tools/ddpgfd", "robot-demo", "--key-file", Path("robot.keys"), "--task", "peg", "--seed",
                      "3", "--rate-hz", "6"},
@@ -416,7 +445,16 @@ TEST_F(SafetyTwin, TheScriptedDemonstratorInsertsThePegThroughTheGate) {
   EXPECT_NE(log.find("robot demo: success"), std::string::npos) << Tail(log);
   const auto status = LastStatus();
   ASSERT_TRUE(status);
-  EXPECT_NE(status->state, safety_status_t::STATE_FAULT) << status->fault_code;
+  EXPECT_NE(status->state, +safety_status_t::STATE_FAULT) << status->fault_code;
+  // The contact the insertion makes, as the twin reports it.
+  double force = 0;
+  std::array<double, 7> torque{};
+  for (const auto& s : StatesSince(0)) {
+    force = std::max(force, std::sqrt(s.f_ext[0] * s.f_ext[0] + s.f_ext[1] * s.f_ext[1] + s.f_ext[2] * s.f_ext[2]));
+    for (size_t j = 0; j < 7; ++j) torque[j] = std::max(torque[j], std::abs(s.tau_ext[j]));
+  }
+  std::printf("insertion contact: |f_ext| up to %.1f N, |tau_ext| up to [%.1f %.1f %.1f %.1f %.1f %.1f %.1f] N m\n", force,
+              torque[0], torque[1], torque[2], torque[3], torque[4], torque[5], torque[6]);
   std::printf("%s", log.substr(log.rfind("robot demo:")).c_str());
 }
 
