@@ -54,6 +54,14 @@ foreach(case ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms DriverSt
   set_tests_properties(safety_twin_test.${case} PROPERTIES TIMEOUT 180 LABELS "integration;netns;safety")
 endforeach()
 
+# ROBOT_STATE and SAFETY_STATUS decode in Java with lcm-spy's types jar.
+add_executable(robot_message_bytes support/robot_message_bytes.cc)
+ddpgfd_target_options(robot_message_bytes)
+target_link_libraries(robot_message_bytes PRIVATE ddpgfd::lcmtypes)
+add_test(NAME lcm_spy_robot_types_test
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/tools/lcm_spy_robot_types_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(lcm_spy_robot_types_test PROPERTIES LABELS safety TIMEOUT 120)
+
 # Start-up failures of every main: exit 2 and a line naming the cause.
 add_test(NAME exit_codes_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/exit_codes_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(exit_codes_test PROPERTIES TIMEOUT 300 LABELS integration)
