@@ -9,7 +9,7 @@ namespace ddpgfd::safety {
 
 GateLoop::GateLoop(const GateConfig& config)
     : limits_(config.Limits()), force_(config.force), box_(config.Cartesian()),
-      supervisor_(config.Supervisor(), limits_) {}
+      supervisor_(config.Supervisor(), limits_), rest_speed_(config.rest_speed) {}
 
 void GateLoop::Tick(int64_t now_us) {
   // The newest of each input; an input with nothing new keeps the last one
@@ -61,7 +61,7 @@ void GateLoop::Tick(int64_t now_us) {
   o.state = supervisor_.state();
   o.fault = supervisor_.fault();
   o.state_since_us = supervisor_.state_since_us();
-  o.mode = CommandMode(o.state, out);
+  o.mode = CommandMode(o.state, out, rest_speed_);
   o.qd = out;
   o.velocity_limited = limited;
   o.counters = supervisor_.counters();

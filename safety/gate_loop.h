@@ -70,6 +70,7 @@ class GateLoop {
   ForceTermConfig force_;
   CartesianLimits box_;
   Supervisor supervisor_;
+  double rest_speed_;
   PipelineState pipeline_{};
   JointArray last_output_{};
   int64_t ticks_ = 0, missed_ = 0, allocations_ = -1, minor_faults_ = 0;

@@ -186,7 +186,11 @@ Decision Supervisor::Tick(const TickInput& in) {
   d.hold_last_output = s.valid && !state_fresh && state_ != GateState::kFault;
   d.agent_active = state_ == GateState::kOk;
   d.u_agent = accepted_.qd;
-  d.reseed_motion = s.valid && state_fresh && s.mode != DriverMode::kVelocity;
+  // Only when the gate commands motion: in HOLD and FAULT its output runs
+  // down to zero on its own; following the arm's lagging motion there would
+  // keep commanding it (measured: a braking arm re-accelerated in cycles).
+  d.reseed_motion = s.valid && state_fresh && s.mode != DriverMode::kVelocity &&
+                    (state_ == GateState::kOk || state_ == GateState::kAgentStale);
   return d;
 }
 
@@ -199,8 +203,8 @@ void Supervisor::ReportPipelineFault(PipelineFault fault, int64_t now_us) {
   }
 }
 
-DriverMode CommandMode(GateState state, const JointArray& output) {
-  const bool moving = std::any_of(output.begin(), output.end(), [](double v) { return v != 0.0; });
+DriverMode CommandMode(GateState state, const JointArray& output, double rest_speed) {
+  const bool moving = !AtRest(output, rest_speed);
   if (state == GateState::kOk || state == GateState::kAgentStale || moving) return DriverMode::kVelocity;
   return DriverMode::kHold;
 }

@@ -84,7 +84,10 @@ struct Decision {
   bool agent_active = false;      // the agent's command (u_agent) drives the pipeline
   JointArray u_agent{};
   bool hold_last_output = false;  // state 3..10 ms old: repeat the last output
-  bool reseed_motion = false;     // the driver is not following: restart the rate limiter from the measured motion
+  // In OK or AGENT_STALE while the driver is not following (it holds): the
+  // rate limiter restarts from the measured motion, so commanding resumes
+  // without a jump.
+  bool reseed_motion = false;
 };
 
 // Counters the status reports (the loop's thread writes them).
@@ -133,8 +136,10 @@ class Supervisor {
 };
 
 // The mode the gate asks of the driver: velocity while it commands motion
-// (or is still bringing the arm to rest), hold once at rest in HOLD or
-// FAULT (the driver then holds, and resets a fault of its own).
-DriverMode CommandMode(GateState state, const JointArray& output);
+// (or is still bringing the arm to rest), hold in HOLD or FAULT once every
+// joint of the output is below `rest_speed` (the driver then holds, and
+// resets a fault of its own). Not "exactly zero": the rate limiter restarts
+// from the measured motion, which at rest is 1e-20 rad/s, not 0.
+DriverMode CommandMode(GateState state, const JointArray& output, double rest_speed);
 
 }  // namespace ddpgfd::safety

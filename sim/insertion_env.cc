@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <string>
 
 #include "common/error.h"
 
@@ -40,6 +42,11 @@ InsertionEnv::InsertionEnv(const InsertionTaskSpec& spec, const std::string& mod
 }
 
 std::vector<float> InsertionEnv::Reset(uint64_t seed) {
+  ResetScene(seed);
+  return Observe();
+}
+
+void InsertionEnv::ResetScene(uint64_t seed) {
   std::mt19937_64 rng(seed);
   mjModel* m = model_.get();
   mjData* d = data_.get();
@@ -52,14 +59,13 @@ std::vector<float> InsertionEnv::Reset(uint64_t seed) {
   m->body_pos[3 * socket_body_ + 2] = socket_pos0_[2];
   const double half = 0.5 * yaw(rng);
   const double turn[4] = {std::cos(half), 0, 0, std::sin(half)};
-  mju_mulQuat(m->body_quat + 4 * socket_body_, turn, socket_quat0_.data());
+  mju_mulQuat(m->body_quat + ptrdiff_t{4} * socket_body_, turn, socket_quat0_.data());
   // The arm: home pose plus joint noise, at rest; the plug's own joints at their reference.
   std::normal_distribution<double> noise(0.0, spec_.home_noise);
   for (int j = 0; j < kArmDofs; ++j) d->qpos[j] = spec_.home_q[static_cast<size_t>(j)] + noise(rng);
   SetPassiveJointsToRest(m, d, kArmDofs);
   mj_forward(m, d);
   steps_ = 0;
-  return Observe();
 }
 
 std::vector<float> InsertionEnv::SetArmPose(const std::array<double, kArmDofs>& q) {
@@ -73,16 +79,27 @@ std::vector<float> InsertionEnv::SetArmPose(const std::array<double, kArmDofs>& 
 }
 
 void InsertionEnv::StepPhysics(const std::array<double, kArmDofs>& joint_velocity) {
+  for (int k = 0; k < physics_per_control_; ++k) StepPhysicsOnce(joint_velocity);
+}
+
+void InsertionEnv::StepPhysicsOnce(const std::array<double, kArmDofs>& joint_velocity) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   for (int j = 0; j < kArmDofs; ++j) d->ctrl[j] = joint_velocity[static_cast<size_t>(j)];
-  for (int k = 0; k < physics_per_control_; ++k) {
-    mj_step1(m, d);
-    // Gravity compensation: cancel the bias forces (gravity, Coriolis) on the
-    // arm's joints, which include the plug's weight; the plug's own joints stay passive.
-    for (int j = 0; j < kArmDofs; ++j) d->qfrc_applied[j] = d->qfrc_bias[j];
-    mj_step2(m, d);
+  mj_step1(m, d);
+  // Gravity compensation: cancel the bias forces (gravity, Coriolis) on the
+  // arm's joints, which include the plug's weight; the plug's own joints stay passive.
+  for (int j = 0; j < kArmDofs; ++j) d->qfrc_applied[j] = d->qfrc_bias[j];
+  mj_step2(m, d);
+}
+
+void InsertionEnv::SetPhysicsTimestep(double seconds) {
+  if (!(seconds > 0.0 && seconds <= kControlPeriod)) {
+    throw StartupError("sim: physics timestep " + std::to_string(seconds) + " s: use (0, " +
+                       std::to_string(kControlPeriod) + "]");
   }
+  model_->opt.timestep = seconds;
+  physics_per_control_ = static_cast<int>(std::lround(kControlPeriod / seconds));
 }
 
 StepResult InsertionEnv::Step(const std::vector<float>& action) {
@@ -111,9 +128,9 @@ InsertionEnv::Rewards InsertionEnv::ComputeRewards() const {
   Rewards r;
   double goal = 0, opening_to_goal = 0, to_opening = 0;
   for (size_t i = 0; i < tips_.size(); ++i) {
-    const double* x = d->site_xpos + 3 * tips_[i];
-    const double* g = d->site_xpos + 3 * goals_[i];
-    const double* o = d->site_xpos + 3 * openings_[i];
+    const double* x = d->site_xpos + ptrdiff_t{3} * tips_[i];
+    const double* g = d->site_xpos + ptrdiff_t{3} * goals_[i];
+    const double* o = d->site_xpos + ptrdiff_t{3} * openings_[i];
     goal += spec_.w_goal[i] * Distance(g, x);             // sum W_g |g_i - x_i|
     opening_to_goal += spec_.w_open[i] * Distance(g, o);  // sum W_o |g_i - o_i|
     to_opening += spec_.w_open[i] * Distance(o, x);       // sum W_o |o_i - x_i|

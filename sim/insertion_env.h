@@ -42,6 +42,9 @@ class InsertionEnv final : public Environment {
   int act_dim() const override { return kArmDofs; }
   int max_steps() const override { return kMaxSteps; }
   std::vector<float> Reset(uint64_t seed) override;
+  // Reset without building the observation: no allocation (the robot
+  // driver's twin resets inside its real-time loop after a physics fault).
+  void ResetScene(uint64_t seed);
   StepResult Step(const std::vector<float>& action) override;
 
   // Rewards of the current state.
@@ -62,6 +65,15 @@ class InsertionEnv final : public Environment {
   std::vector<float> SetArmPose(const std::array<double, kArmDofs>& q);
   // Runs one control step's physics with `ctrl` (rad/s per joint) directly.
   void StepPhysics(const std::array<double, kArmDofs>& joint_velocity);
+  // One physics step (model timestep) with the servos at `joint_velocity`
+  // and the arm gravity-compensated: StepPhysics is physics_per_control() of
+  // these. No allocation (MuJoCo works on mjData's own stack), so the robot
+  // driver's twin steps it inside its 1 kHz loop.
+  void StepPhysicsOnce(const std::array<double, kArmDofs>& joint_velocity);
+  // Sets the physics timestep (s; the model's is 2 ms) and with it
+  // physics_per_control(). The robot driver's twin runs at 1 ms, one step per tick.
+  void SetPhysicsTimestep(double seconds);
+  int plug_body() const { return plug_body_; }
   std::vector<float> Observe() const;
 
  private:

@@ -51,7 +51,8 @@ foreach(case ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms DriverSt
         TheScriptedDemonstratorInsertsThePegThroughTheGate)
   add_test(NAME safety_twin_test.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:safety_twin_test> --gtest_filter=SafetyTwin.${case})
-  set_tests_properties(safety_twin_test.${case} PROPERTIES TIMEOUT 180 LABELS "integration;netns;safety")
+  # Alone: their bounds are a few ms (a FIFO loop still shares two cores).
+  set_tests_properties(safety_twin_test.${case} PROPERTIES TIMEOUT 180 LABELS "integration;netns;safety" RUN_SERIAL TRUE)
 endforeach()
 
 # ROBOT_STATE and SAFETY_STATUS decode in Java with lcm-spy's types jar.

@@ -41,10 +41,4 @@ double LatencyHistogram::Quantile(double q) const {
   return static_cast<double>(max_us());
 }
 
-int64_t LatencyHistogram::CountAbove(int64_t us) const {
-  int64_t n = 0;
-  for (size_t b = BinOf(us) + 1; b < kBins; ++b) n += bins_[b].load(std::memory_order_relaxed);
-  return n;
-}
-
 }  // namespace ddpgfd::rt

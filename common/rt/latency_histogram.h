@@ -20,8 +20,6 @@ class LatencyHistogram {
   // The smallest bin bound b such that a fraction >= q of the samples is <= b
   // (q in (0, 1]); 0 when empty.
   double Quantile(double q) const;
-  // Samples above `us`.
-  int64_t CountAbove(int64_t us) const;
 
  private:
   static constexpr int64_t kFineUs = 2000, kCoarseStepUs = 100, kCoarseEndUs = 100'000;

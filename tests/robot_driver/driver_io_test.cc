@@ -133,7 +133,8 @@ TEST(StatePublisher, PublishesSignedStateOnTheBus) {
   // Nobody else's key verifies it.
   msgs::SignedReceiver<robot_state_t> wrong(bus::kRobotState.name, kSafetyKey, {1}, &counters);
   EXPECT_FALSE(wrong.Accept(messages[0], NowUtime()));
-  EXPECT_EQ(publisher.published(), 3);
+  // Counted after Publish returns, which (in-process) is after delivery.
+  EXPECT_TRUE(testing::Eventually([&] { return publisher.published() == 3; }, 5000));
   EXPECT_EQ(publisher.publish_errors(), 0);
 }
 

@@ -10,7 +10,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <array>
 #include <chrono>
+#include <memory>
 #include <thread>
 
 #include "common/rt/periodic_ticker.h"
@@ -210,6 +212,9 @@ TEST(DriverLoopRealtime, TickWithTheTwinAllocatesNothing) {
   }
   const int64_t allocations = rt::ThreadAllocations() - before;
   EXPECT_EQ(allocations, 0);
+  // The counter does see this thread's allocations (the zero is not vacuous).
+  auto probe = std::make_unique<std::array<char, 64>>();
+  EXPECT_EQ(rt::ThreadAllocations() - before, 1);
   EXPECT_EQ(loop.mode(), DriverMode::kFault);
   EXPECT_EQ(twin.counters().steps.load(), 2000);
 }

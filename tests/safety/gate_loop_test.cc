@@ -35,7 +35,15 @@ class ArmRig {
     }
     loop_.Tick(now_);
     ASSERT_TRUE(loop_.output().TakeNewest(&out_));
-    if (driver_mode_ == DriverMode::kVelocity) qd_ = out_.qd;
+    // A driver that does as the gate asks (when follow_mode_), and an arm
+    // whose servo lags by lag_s_ (0: it follows at once).
+    if (follow_mode_) driver_mode_ = out_.mode == DriverMode::kHold ? DriverMode::kHold : DriverMode::kVelocity;
+    if (lag_s_ > 0) {
+      const JointArray target = driver_mode_ == DriverMode::kVelocity ? out_.qd : JointArray{};
+      for (size_t j = 0; j < kJoints; ++j) qd_[j] += (target[j] - qd_[j]) * (0.001 / lag_s_);
+    } else if (driver_mode_ == DriverMode::kVelocity) {
+      qd_ = out_.qd;
+    }
     for (size_t j = 0; j < kJoints; ++j) q_[j] += qd_[j] * 0.001;
   }
   void Command(const JointArray& qd) {
@@ -64,6 +72,8 @@ class ArmRig {
   LoopOutput out_;
   JointArray q_{}, qd_{};
   DriverMode driver_mode_ = DriverMode::kVelocity;
+  bool follow_mode_ = false;
+  double lag_s_ = 0;
   int64_t now_ = 0, seq_ = 0, serial_ = 0, clears_ = 0, last_command_ = 0;
 };
 
@@ -170,6 +180,29 @@ TEST(GateLoop, WhileTheDriverHoldsTheRateLimiterFollowsTheMeasuredMotion) {
   rig.Tick();
   // The gate restarts from the measured rest, not from its last 0.3 rad/s.
   EXPECT_LE(rig.out_.qd[0], 5000.0 * 0.001 * 0.001 + 1e-12);
+}
+
+TEST(GateLoop, AfterAFaultTheOutputRunsDownOnceEvenWhenTheArmLags) {
+  // An arm whose servo lags its command by 25 ms (the twin's wrist) and a
+  // driver that holds when asked to: the gate's output must fall to zero and
+  // stay there, not follow the lagging arm back up.
+  ArmRig rig;
+  const JointArray agent{0, 0, 0, 0, 0, 0, -0.25};
+  rig.Run(600, &agent);
+  for (int k = 0; k < 12; ++k) rig.Tick(true);  // a stale state: FAULT
+  ASSERT_EQ(rig.out_.state, GateState::kFault);
+  rig.follow_mode_ = true;
+  rig.lag_s_ = 0.025;
+  double previous = std::abs(rig.out_.qd[6]);
+  for (int k = 0; k < 300; ++k) {
+    rig.Tick();
+    const double now = std::abs(rig.out_.qd[6]);
+    EXPECT_LE(now, previous + 1e-12) << k;  // never back up
+    previous = now;
+  }
+  EXPECT_EQ(previous, 0.0);
+  EXPECT_EQ(rig.out_.mode, DriverMode::kHold);
+  EXPECT_LT(std::abs(rig.qd_[6]), 0.01);  // and the arm came to rest
 }
 
 TEST(GateLoop, NoStateMeansNoMotionAndHoldMode) {

@@ -259,13 +259,27 @@ TEST(GateSupervisor, DriverFaultLatchesAndHardLimitNeedsTheArmBack) {
   EXPECT_EQ(limit.Tick().state, GateState::kHold);
 }
 
+TEST(GateSupervisor, RestartsFromTheMeasuredMotionOnlyWhenCommandingMotion) {
+  Rig rig;
+  StartMoving(rig);
+  rig.state().mode = DriverMode::kHold;  // the driver held (its own watchdog)
+  EXPECT_TRUE(rig.RunUntil(rig.now() + 1 * kMs).reseed_motion);  // OK: resume from where the arm is
+  rig.state().f_ext = {0, 0, 50, 0, 0, 0};
+  const Decision d = rig.RunUntil(rig.now() + 6 * kMs);
+  ASSERT_EQ(d.state, GateState::kFault);
+  EXPECT_FALSE(d.reseed_motion);  // FAULT: the output runs down on its own
+}
+
 TEST(GateSupervisor, CommandModeAsksTheDriverToHoldOnlyAtRest) {
-  const JointArray zero{}, moving{0, 0, 0.1, 0, 0, 0, 0};
-  EXPECT_EQ(CommandMode(GateState::kOk, zero), DriverMode::kVelocity);
-  EXPECT_EQ(CommandMode(GateState::kAgentStale, zero), DriverMode::kVelocity);
-  EXPECT_EQ(CommandMode(GateState::kHold, zero), DriverMode::kHold);
-  EXPECT_EQ(CommandMode(GateState::kFault, zero), DriverMode::kHold);
-  EXPECT_EQ(CommandMode(GateState::kFault, moving), DriverMode::kVelocity);  // still braking
+  const JointArray zero{}, tiny{0, 1e-25, 0, 0, 0, 0, -1e-30}, moving{0, 0, 0.1, 0, 0, 0, 0};
+  EXPECT_EQ(CommandMode(GateState::kOk, zero, 0.01), DriverMode::kVelocity);
+  EXPECT_EQ(CommandMode(GateState::kAgentStale, zero, 0.01), DriverMode::kVelocity);
+  EXPECT_EQ(CommandMode(GateState::kHold, zero, 0.01), DriverMode::kHold);
+  EXPECT_EQ(CommandMode(GateState::kFault, zero, 0.01), DriverMode::kHold);
+  // At rest by the measured motion's standard, not bit for bit.
+  EXPECT_EQ(CommandMode(GateState::kHold, tiny, 0.01), DriverMode::kHold);
+  EXPECT_EQ(CommandMode(GateState::kFault, tiny, 0.01), DriverMode::kHold);
+  EXPECT_EQ(CommandMode(GateState::kFault, moving, 0.01), DriverMode::kVelocity);  // still braking
 }
 
 }  // namespace
