@@ -7,6 +7,7 @@
 // SAFETY_STATUS carries the loop's measurements; the last one is reported.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -76,22 +77,22 @@ int main(int argc, char** argv) {
   });
 
   std::vector<std::unique_ptr<ChildProcess>> procs;
-  auto start = [&](const std::vector<std::string>& argv, const std::string& log) {
-    procs.push_back(std::make_unique<ChildProcess>(argv, (dir / log).string()));
+  auto start = [&](const std::vector<std::string>& command, const std::string& log) {
+    procs.push_back(std::make_unique<ChildProcess>(command, (dir / log).string()));
   };
   if (load) {
     // The standard load: the learning stack's processes, niced.
     const std::string normalizer = (dir / "peg-normalizer.nn").string();
     train::WriteNormalizer(normalizer, train::TaskNormalizer("peg"));
     const std::string obs = std::to_string(sim::InsertionEnv::kObsDim), act = std::to_string(sim::InsertionEnv::kArmDofs);
-    start({"nice", "-n", "10", bin + "/replay_server/ddpgfd-replay", "--obs_dim", obs, "--act_dim", act,
+    start({"/usr/bin/nice", "-n", "10", bin + "/replay_server/ddpgfd-replay", "--obs_dim", obs, "--act_dim", act,
            "--rate_limiter.replay_ratio", "40", "--rate_limiter.min_size", "500", "--log_level", "warn", "--data_dir",
            (dir / "replay").string()},
           "replay.log");
-    start({"nice", "-n", "10", bin + "/learner/ddpgfd-learner", "--normalizer", normalizer, "--log_level", "warn"},
+    start({"/usr/bin/nice", "-n", "10", bin + "/learner/ddpgfd-learner", "--normalizer", normalizer, "--log_level", "warn"},
           "learner.log");
     for (int i = 0; i < 2; ++i) {
-      start({"nice", "-n", "10", bin + "/actor/ddpgfd-actor", "--task", "peg", "--actor_id", std::to_string(i),
+      start({"/usr/bin/nice", "-n", "10", bin + "/actor/ddpgfd-actor", "--task", "peg", "--actor_id", std::to_string(i),
              "--log_level", "warn"},
             "actor-" + std::to_string(i) + ".log");
     }
@@ -100,7 +101,7 @@ int main(int argc, char** argv) {
   start({bin + "/robot_driver/ddpgfd-driver", "--driver.key_file", keys, "--driver.rt_priority", std::to_string(priority),
          "--log_level", "warn"},
         "driver.log");
-  start({"env", "LD_PRELOAD=" + counter, bin + "/safety/ddpgfd-safety", "--safety.key_file", keys,
+  start({"/usr/bin/env", "LD_PRELOAD=" + counter, bin + "/safety/ddpgfd-safety", "--safety.key_file", keys,
          "--safety.rt_priority", std::to_string(priority), "--log_level", "warn"},
         "safety.log");
   std::this_thread::sleep_for(std::chrono::seconds(3));
@@ -110,7 +111,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "safety: gate + twin%s for %.0f s, cyclictest beside it at FIFO %d\n",
                load ? " under load (replay, learner, 2 actors at nice 10)" : "", seconds, priority);
   const std::string histogram_file = (dir / "cyclictest.txt").string();
-  ChildProcess cyclictest({"cyclictest", "-m", "-q", "-p", std::to_string(priority), "-i", "1000", "-D",
+  ChildProcess cyclictest({"/usr/bin/cyclictest", "-m", "-q", "-p", std::to_string(priority), "-i", "1000", "-D",
                            std::to_string(static_cast<int>(seconds)), "-h", "20000"},
                           histogram_file);
   const ddpgfd_msgs::safety_status_t first = [&] {
@@ -124,6 +125,11 @@ int main(int argc, char** argv) {
   }();
   for (auto& p : procs) p->Signal(SIGTERM);
   for (auto& p : procs) (void)p->Wait(10000);
+  if (s.ticks == 0 || rc.value_or(-1) != 0) {
+    std::fprintf(stderr, "bench safety: no result (gate ticks %lld, cyclictest exit %d); logs in %s\n",
+                 static_cast<long long>(s.ticks), rc.value_or(-1), dir.c_str());
+    return 1;
+  }
 
   std::map<int64_t, int64_t> histogram;
   std::ifstream in(histogram_file);

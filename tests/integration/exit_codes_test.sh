@@ -35,4 +35,22 @@ expect_exit2 "replay, unknown reward" "sparse | shaped" \
 expect_exit2 "actor, unknown reward" "sparse | shaped" "$build/actor/ddpgfd-actor" "${inproc[@]}" --reward dense
 expect_exit2 "train, unknown algo" "ddpgfd | bc" "$build/tools/ddpgfd" train --algo ppo --out "$tmp/run"
 expect_exit2 "demos, unknown task" "task" "$build/tools/ddpgfd" demos --task nosuch --count 1 --out "$tmp/d.lcmlog"
+# The robot path: the key file and the limits are checked before anything moves.
+echo "driver 0000000000000000000000000000000000000000000000000000000000000000" > "$tmp/open.keys"
+chmod 644 "$tmp/open.keys"
+expect_exit2 "safety, no key file" "safety.key_file" "$build/safety/ddpgfd-safety" "${inproc[@]}"
+expect_exit2 "safety, key file readable by others" "readable by others" \
+  "$build/safety/ddpgfd-safety" "${inproc[@]}" --safety.key_file "$tmp/open.keys"
+"$build/tools/ddpgfd" safety keys --out "$tmp/robot.keys" > /dev/null
+expect_exit2 "safety, priority 99" "rt_priority" \
+  "$build/safety/ddpgfd-safety" "${inproc[@]}" --safety.key_file "$tmp/robot.keys" --safety.rt_priority 99
+expect_exit2 "safety, speed cap above ISO 10218-1" "speed_cap" \
+  "$build/safety/ddpgfd-safety" "${inproc[@]}" --safety.key_file "$tmp/robot.keys" --safety.speed_cap 0.5
+expect_exit2 "safety, a box of two numbers" "box_min" \
+  "$build/safety/ddpgfd-safety" "${inproc[@]}" --safety.key_file "$tmp/robot.keys" --safety.box_min 0 0
+expect_exit2 "driver, missing key file" "/no/such.keys" \
+  "$build/robot_driver/ddpgfd-driver" "${inproc[@]}" --driver.key_file /no/such.keys
+expect_exit2 "driver, vendor backend without an SDK" "vendor" \
+  "$build/robot_driver/ddpgfd-driver" "${inproc[@]}" --driver.key_file "$tmp/robot.keys" --driver.backend vendor
+expect_exit2 "safety keys, existing file" "robot.keys" "$build/tools/ddpgfd" safety keys --out "$tmp/robot.keys"
 echo "$passed passed, 0 failed"
