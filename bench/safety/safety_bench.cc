@@ -76,6 +76,22 @@ int main(int argc, char** argv) {
     ++statuses;
   });
 
+  // What the load did during the window (its own telemetry).
+  std::map<int32_t, int64_t> actor_steps_first, actor_steps_last;
+  int64_t learner_first = -1, learner_last = -1;
+  bool window_open = false;
+  auto as = bus.Subscribe<ddpgfd_msgs::actor_stats_t>(bus::kActorStats, [&](const ddpgfd_msgs::actor_stats_t& a) {
+    MutexLock lock(mutex);
+    if (!window_open) return;
+    actor_steps_first.emplace(a.actor_id, a.env_steps_total);
+    actor_steps_last[a.actor_id] = a.env_steps_total;
+  });
+  auto ls = bus.Subscribe<ddpgfd_msgs::learner_stats_t>(bus::kLearnerStats, [&](const ddpgfd_msgs::learner_stats_t& l) {
+    MutexLock lock(mutex);
+    if (!window_open) return;
+    if (learner_first < 0) learner_first = l.learner_step;
+    learner_last = l.learner_step;
+  });
   std::vector<std::unique_ptr<ChildProcess>> procs;
   auto start = [&](const std::vector<std::string>& command, const std::string& log) {
     procs.push_back(std::make_unique<ChildProcess>(command, (dir / log).string()));
@@ -116,11 +132,16 @@ int main(int argc, char** argv) {
                           histogram_file);
   const ddpgfd_msgs::safety_status_t first = [&] {
     MutexLock lock(mutex);
+    window_open = true;
     return last;
   }();
   const auto rc = cyclictest.Wait(static_cast<int64_t>(seconds * 1000) + 30000);
+  int64_t env_steps = 0, updates = 0;
   const ddpgfd_msgs::safety_status_t s = [&] {
     MutexLock lock(mutex);
+    window_open = false;
+    for (const auto& [id, n] : actor_steps_last) env_steps += n - actor_steps_first[id];
+    updates = learner_last - learner_first;
     return last;
   }();
   for (auto& p : procs) p->Signal(SIGTERM);
@@ -162,6 +183,8 @@ int main(int argc, char** argv) {
       {"gate_state", s.state},
       {"fault_code", s.fault_code},
       {"ticks_in_window", ticks - first.ticks},
+      {"load_env_steps_per_s", static_cast<double>(env_steps) / seconds},
+      {"load_learner_updates_per_s", static_cast<double>(updates) / seconds},
       {"cyclictest_exit", rc.value_or(-1)},
       {"cyclictest_p50_us", HistogramQuantile(histogram, 0.50)},
       {"cyclictest_p99_us", cyclic_p99},
@@ -172,12 +195,14 @@ int main(int argc, char** argv) {
   std::fprintf(stderr,
                "gate: wake-up p50 %.0f / p99 %.0f / p99.9 %.0f / max %.0f us, missed %lld of %lld ticks, compute p99 %.0f "
                "us, state->command p99 %.0f us, %lld allocations, %lld page faults\n"
-               "cyclictest: p50 %.0f / p99 %.0f / max %lld us; gate p99 / cyclictest p99 = %.2f\n",
+               "cyclictest: p50 %.0f / p99 %.0f / max %lld us; gate p99 / cyclictest p99 = %.2f\n"
+               "load: %.0f env steps/s (2 actors), %.0f learner updates/s\n",
                s.wakeup_p50_us, s.wakeup_p99_us, s.wakeup_p999_us, s.wakeup_max_us, static_cast<long long>(missed),
                static_cast<long long>(ticks), s.compute_p99_us, s.state_to_command_p99_us,
                static_cast<long long>(s.loop_allocations), static_cast<long long>(s.loop_minor_faults),
                HistogramQuantile(histogram, 0.5), cyclic_p99,
-               static_cast<long long>(histogram.empty() ? 0 : histogram.rbegin()->first), r["p99_vs_cyclictest"].get<double>());
+               static_cast<long long>(histogram.empty() ? 0 : histogram.rbegin()->first), r["p99_vs_cyclictest"].get<double>(),
+               static_cast<double>(env_steps) / seconds, static_cast<double>(updates) / seconds);
   std::printf("%s\n", r.dump().c_str());
   fs::remove_all(dir);
   return 0;
