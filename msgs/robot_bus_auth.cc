@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <system_error>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -128,7 +129,7 @@ namespace ddpgfd::msgs {
 Status WriteNewKeyFile(const std::string& path) {
   // Created owner-only before anything secret is written into it.
   const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
-  if (fd < 0) return Status::Invalid("key file " + path + ": cannot be created (" + std::strerror(errno) + ")");
+  if (fd < 0) return Status::Invalid("key file " + path + ": cannot be created (" + std::generic_category().message(errno) + ")");
   std::string text = "# ddpgfd robot-bus keys (HMAC-SHA256, one per role). Keep it secret: mode 0600.\n";
   for (const char* role : kRobotBusRoles) {
     Key key{};

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <utility>
 
 #include "common/error.h"
 #include "common/time.h"
@@ -48,16 +49,15 @@ GateKeys LoadGateKeys(const std::string& key_file) {
   return k;
 }
 
-GateService::GateService(bus::Bus& bus, const GateConfig& config, const GateKeys& keys,
-                         const rt::RealtimeReport& realtime)
-    : bus_(bus), config_(config), realtime_(realtime), session_id_(NowUtime()), loop_(config),
-      state_receiver_(bus::kRobotState.name, keys.driver, config.driver_ids, &state_counters_),
-      command_receiver_(bus::kAgentCommand.name, keys.actor, config.actor_ids, &command_counters_),
-      control_receiver_(bus::kSafetyControl.name, keys.operator_key, config.operator_ids, &control_counters_),
+GateService::GateService(bus::Bus& bus, GateConfig config, const GateKeys& keys, rt::RealtimeReport realtime)
+    : bus_(bus), config_(std::move(config)), realtime_(std::move(realtime)), session_id_(NowUtime()), loop_(config_),
+      state_receiver_(bus::kRobotState.name, keys.driver, config_.driver_ids, &state_counters_),
+      command_receiver_(bus::kAgentCommand.name, keys.actor, config_.actor_ids, &command_counters_),
+      control_receiver_(bus::kSafetyControl.name, keys.operator_key, config_.operator_ids, &control_counters_),
       command_publisher_(bus.MakePublisher(bus::kRobotCommand)),
       status_publisher_(bus.MakePublisher(bus::kSafetyStatus)),
-      command_sender_(bus::kRobotCommand.name, keys.safety, config.id, session_id_),
-      status_sender_(bus::kSafetyStatus.name, keys.safety, config.id, session_id_) {
+      command_sender_(bus::kRobotCommand.name, keys.safety, config_.id, session_id_),
+      status_sender_(bus::kSafetyStatus.name, keys.safety, config_.id, session_id_) {
   rt::ResolveAllocationCounter();
   publisher_thread_ = std::thread([this] { PublishLoop(); });
   loop_thread_ = std::thread([this] {
@@ -67,7 +67,7 @@ GateService::GateService(bus::Bus& bus, const GateConfig& config, const GateKeys
       const rt::RealtimeReport r = rt::MakeThisThreadFifo(config_.rt_priority);
       if (!r.fifo) spdlog::error("safety loop: {}", r.problem);
     }
-    rt::PrefaultStack(64 * 1024);
+    rt::PrefaultStack(size_t{64} * 1024);
     loop_.Run(stop_);
   });
   subscriptions_.push_back(bus.Subscribe<robot_state_t>(bus::kRobotState, [this](const robot_state_t& m) { OnState(m); }));

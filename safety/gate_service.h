@@ -30,7 +30,7 @@ GateKeys LoadGateKeys(const std::string& key_file);
 //    and, at status_hz and at once on every change of state, SAFETY_STATUS.
 class GateService {
  public:
-  GateService(bus::Bus& bus, const GateConfig& config, const GateKeys& keys, const rt::RealtimeReport& realtime);
+  GateService(bus::Bus& bus, GateConfig config, const GateKeys& keys, rt::RealtimeReport realtime);
   ~GateService();
   GateService(const GateService&) = delete;
   GateService& operator=(const GateService&) = delete;

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 
+// The interposed functions must carry glibc's names (reserved, lower case).
+// NOLINTBEGIN(bugprone-reserved-identifier, readability-identifier-naming)
 extern "C" {
 void* __libc_malloc(size_t size);
 void* __libc_calloc(size_t n, size_t size);
@@ -48,3 +50,4 @@ __attribute__((visibility("default"))) int posix_memalign(void** out, size_t ali
 }
 __attribute__((visibility("default"))) void free(void* p) { __libc_free(p); }
 }
+// NOLINTEND(bugprone-reserved-identifier, readability-identifier-naming)

@@ -1,8 +1,7 @@
 #include "common/rt/periodic_ticker.h"
 
-#include <time.h>
-
 #include <cerrno>
+#include <ctime>
 
 namespace ddpgfd::rt {
 

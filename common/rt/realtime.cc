@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <system_error>
 
 namespace ddpgfd::rt {
 
@@ -18,12 +19,13 @@ RealtimeReport LockMemory(size_t stack_bytes) {
   // Freed memory stays in the heap, and no allocation gets its own mapping:
   // otherwise another thread's free could return a page and its next malloc
   // fault one in (mlockall locks mappings, it cannot keep them).
-  mallopt(M_TRIM_THRESHOLD, -1);
-  mallopt(M_MMAP_MAX, 0);
+  // Once at start-up, before the loop's threads exist.
+  mallopt(M_TRIM_THRESHOLD, -1);  // NOLINT(concurrency-mt-unsafe)
+  mallopt(M_MMAP_MAX, 0);         // NOLINT(concurrency-mt-unsafe)
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     r.memory_locked = true;
   } else {
-    r.problem = std::string("mlockall refused: ") + std::strerror(errno) +
+    r.problem = std::string("mlockall refused: ") + std::generic_category().message(errno) +
                 " (needs CAP_IPC_LOCK or a high enough RLIMIT_MEMLOCK, e.g. LimitMEMLOCK=infinity)";
   }
   PrefaultStack(stack_bytes);
@@ -44,7 +46,7 @@ RealtimeReport MakeThisThreadFifo(int priority) {
     r.fifo = true;
     r.priority = priority;
   } else {
-    r.problem = std::string("SCHED_FIFO ") + std::to_string(priority) + " refused: " + std::strerror(rc) +
+    r.problem = std::string("SCHED_FIFO ") + std::to_string(priority) + " refused: " + std::generic_category().message(rc) +
                 " (needs CAP_SYS_NICE or an RLIMIT_RTPRIO of at least that, e.g. LimitRTPRIO=" +
                 std::to_string(priority) + ")";
   }
@@ -54,7 +56,7 @@ RealtimeReport MakeThisThreadFifo(int priority) {
 void PrefaultStack(size_t bytes) {
   // Stack memory below this frame, touched page by page through a volatile
   // pointer (the compiler may not drop the writes).
-  volatile unsigned char* p = static_cast<volatile unsigned char*>(__builtin_alloca(bytes));
+  auto* p = static_cast<volatile unsigned char*>(__builtin_alloca(bytes));
   for (size_t i = 0; i < bytes; i += 4096) p[i] = 0;
 }
 

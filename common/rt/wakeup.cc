@@ -7,13 +7,14 @@
 #include <cerrno>
 #include <cstring>
 #include <string>
+#include <system_error>
 
 #include "common/error.h"
 
 namespace ddpgfd::rt {
 
 Wakeup::Wakeup() : fd_(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
-  if (fd_ < 0) throw StartupError(std::string("eventfd: ") + std::strerror(errno));
+  if (fd_ < 0) throw StartupError(std::string("eventfd: ") + std::generic_category().message(errno));
 }
 
 Wakeup::~Wakeup() { close(fd_); }

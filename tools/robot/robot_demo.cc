@@ -17,7 +17,6 @@
 namespace ddpgfd::robot_tools {
 
 using ddpgfd_msgs::agent_command_t;
-using ddpgfd_msgs::robot_state_t;
 using ddpgfd_msgs::safety_status_t;
 
 DemoResult RunRobotDemo(bus::Bus& bus, const DemoOptions& o) {
