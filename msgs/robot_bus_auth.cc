@@ -11,6 +11,8 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
+#include <stdexcept>
 #include <system_error>
 #include <fstream>
 #include <sstream>
@@ -20,10 +22,14 @@
 
 namespace ddpgfd::msgs {
 
-std::array<uint8_t, 32> HmacSha256(std::span<const uint8_t> key, std::span<const uint8_t> data) {
+std::optional<std::array<uint8_t, 32>> HmacSha256(std::span<const uint8_t> key, std::span<const uint8_t> data) {
   std::array<uint8_t, 32> out{};
   unsigned int length = 0;
-  HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), data.data(), data.size(), out.data(), &length);
+  if (HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), data.data(), data.size(), out.data(), &length) ==
+          nullptr ||
+      length != out.size()) {
+    return std::nullopt;
+  }
   return out;
 }
 
@@ -47,26 +53,47 @@ int HexDigit(char c) {
 
 }  // namespace
 
-Mac ComputeMac(const Key& key, std::string_view channel, std::span<const uint8_t> payload) {
+namespace {
+std::optional<Mac> TryComputeMac(const Key& key, std::string_view channel, std::span<const uint8_t> payload) {
   const auto full = HmacSha256(key, SignedBytes(channel, payload));
+  if (!full) return std::nullopt;
   Mac mac{};
-  std::copy(full.begin(), full.begin() + kMacBytes, mac.begin());
+  std::copy(full->begin(), full->begin() + kMacBytes, mac.begin());
   return mac;
 }
+}  // namespace
 
+Mac ComputeMac(const Key& key, std::string_view channel, std::span<const uint8_t> payload) {
+  const auto mac = TryComputeMac(key, channel, payload);
+  if (!mac) throw std::runtime_error("HMAC-SHA256 failed (OpenSSL): the message cannot be signed");
+  return *mac;
+}
+
+// Fails closed: when OpenSSL cannot compute the MAC, nothing matches.
 bool MacMatches(const Key& key, std::string_view channel, std::span<const uint8_t> payload, const Mac& mac) {
-  const Mac expected = ComputeMac(key, channel, payload);
-  return CRYPTO_memcmp(expected.data(), mac.data(), kMacBytes) == 0;
+  const auto expected = TryComputeMac(key, channel, payload);
+  return expected && CRYPTO_memcmp(expected->data(), mac.data(), kMacBytes) == 0;
 }
 
 StatusOr<KeyRing> KeyRing::Load(const std::string& path) {
+  // Opened once (no symbolic link followed), then checked on that open file:
+  // nothing can swap the file between the check and the read.
+  const int fd = open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return Status::Invalid("key file " + path + ": cannot be read (" + std::generic_category().message(errno) + ")");
   struct stat st {};
-  if (stat(path.c_str(), &st) != 0) return Status::Invalid("key file " + path + ": cannot be read");
+  const bool stat_ok = fstat(fd, &st) == 0;
+  std::string text;
+  if (stat_ok && S_ISREG(st.st_mode) && (st.st_mode & (S_IRWXG | S_IRWXO)) == 0 && st.st_uid == geteuid()) {
+    char buffer[4096];
+    for (ssize_t n; (n = read(fd, buffer, sizeof buffer)) > 0;) text.append(buffer, static_cast<size_t>(n));
+  }
+  close(fd);
+  if (!stat_ok || !S_ISREG(st.st_mode)) return Status::Invalid("key file " + path + ": not a regular file");
   if ((st.st_mode & (S_IRWXG | S_IRWXO)) != 0) {
     return Status::Invalid("key file " + path + ": readable by others than its owner (chmod 600 it)");
   }
-  std::ifstream in(path);
-  if (!in) return Status::Invalid("key file " + path + ": cannot be opened");
+  if (st.st_uid != geteuid()) return Status::Invalid("key file " + path + ": not owned by this process's user");
+  std::istringstream in(text);
   KeyRing ring;
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
@@ -111,8 +138,10 @@ ReplayGuard::Verdict ReplayGuard::Check(int32_t source_id, int64_t session_id, i
     return Verdict::kTooManySources;
   }
   if (session_id != source->session) {
-    // A new session must be newer than everything of the current one.
-    if (utime <= source->utime) return Verdict::kOldSession;
+    // A new session must be newer than the current one (session ids are the
+    // senders' start times) and than everything it sent: neither a recorded
+    // nor a live older session takes a source back.
+    if (session_id < source->session || utime <= source->utime) return Verdict::kOldSession;
     *source = Source{source_id, session_id, seq, utime, true};
     return Verdict::kAccepted;
   }

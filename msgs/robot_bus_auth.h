@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -22,8 +23,8 @@ constexpr size_t kMacBytes = 16;
 using Mac = std::array<uint8_t, kMacBytes>;
 using Key = std::array<uint8_t, 32>;
 
-// HMAC-SHA256(key, data), all 32 bytes.
-std::array<uint8_t, 32> HmacSha256(std::span<const uint8_t> key, std::span<const uint8_t> data);
+// HMAC-SHA256(key, data), all 32 bytes; nullopt when OpenSSL fails.
+std::optional<std::array<uint8_t, 32>> HmacSha256(std::span<const uint8_t> key, std::span<const uint8_t> data);
 
 Mac ComputeMac(const Key& key, std::string_view channel, std::span<const uint8_t> payload);
 // Constant-time comparison (CRYPTO_memcmp): a forger learns nothing from timing.
@@ -54,7 +55,8 @@ class KeyRing {
 // StartupError naming the file (and the role when it is missing).
 Key RoleKey(const std::string& key_file, const std::string& role);
 
-// Per source: a message is accepted only from the source's current session,
+// Per source: a message is accepted only from the source's current session
+// (a new one only with a larger session id, the sender's start time),
 // with a seq above every one accepted before, and a timestamp within
 // max_skew of the receiver's clock. A new session of a source is accepted
 // only with a later timestamp than the newest message of the one before (a

@@ -1,6 +1,7 @@
 #include "safety/gate_config.h"
 
 #include <cmath>
+#include <utility>
 
 #include "common/error.h"
 
@@ -84,6 +85,32 @@ void RegisterGateConfig(ConfigRegistry& r, GateConfig& c) {
 
 void ValidateGateConfig(const GateConfig& c) {
   auto fail = [](const std::string& what) { throw StartupError(what); };
+  // Every number finite first: an infinite time would round to nonsense
+  // (llround of inf), an infinite threshold would switch a check off.
+  const std::pair<const char*, double> numbers[] = {
+      {"status_hz", c.status_hz}, {"velocity_fraction", c.velocity_fraction}, {"acceleration", c.acceleration},
+      {"jerk", c.jerk}, {"k_a", c.force.k_a}, {"k_f", c.force.k_f}, {"force_deadband", c.force.deadband},
+      {"force_lowpass_alpha", c.force.lowpass_alpha}, {"speed_cap", c.speed_cap}, {"box_margin", c.box_margin},
+      {"agent_silence_ms", c.agent_silence_ms}, {"agent_max_age_ms", c.agent_max_age_ms},
+      {"state_hold_ms", c.state_hold_ms}, {"state_fault_ms", c.state_fault_ms}, {"loop_stall_ms", c.loop_stall_ms},
+      {"force_time_ms", c.force_time_ms}, {"max_force_n", c.max_force_n}, {"start_guard_ms", c.start_guard_ms},
+      {"fresh_state_before_commands_ms", c.fresh_state_before_commands_ms},
+      {"clear_min_fault_age_ms", c.clear_min_fault_age_ms}, {"rest_speed", c.rest_speed}};
+  for (const auto& [key, value] : numbers) {
+    if (!std::isfinite(value)) fail(std::string("safety.") + key + ": must be a finite number");
+  }
+  for (const auto* list : {&c.box_min, &c.box_max, &c.tool_offset, &c.max_tau_ext}) {
+    for (double v : *list) {
+      if (!std::isfinite(v)) fail("safety.box_min / box_max / tool_offset / max_tau_ext: finite numbers only");
+    }
+  }
+  // Times beyond an hour are mistakes, not settings.
+  for (double ms : {c.agent_silence_ms, c.agent_max_age_ms, c.state_fault_ms, c.loop_stall_ms, c.force_time_ms,
+                    c.start_guard_ms, c.fresh_state_before_commands_ms, c.clear_min_fault_age_ms}) {
+    if (ms > 3.6e6) fail("safety.*_ms: at most 3,600,000 (an hour)");
+  }
+  if (c.state_fault_ms > 1000) fail("safety.state_fault_ms: at most 1000 (a stale state must fault)");
+  if (!(c.rest_speed <= 0.1)) fail("safety.rest_speed: at most 0.1 rad/s");
   if (c.key_file.empty()) fail("safety.key_file: not set (the robot bus is authenticated; docs/SAFETY.md)");
   if (c.rt_priority < 1 || c.rt_priority > 98) fail("safety.rt_priority: use 1..98 (99 outranks the kernel's threads)");
   if (c.io_priority < 1 || c.io_priority >= c.rt_priority) fail("safety.io_priority: use 1..rt_priority-1");

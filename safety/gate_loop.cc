@@ -1,5 +1,6 @@
 #include "safety/gate_loop.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/rt/periodic_ticker.h"
@@ -36,7 +37,7 @@ void GateLoop::Tick(int64_t now_us) {
       // The driver is holding (or faulted), not following the gate: the rate
       // limiter starts again from the arm's measured motion, so commanding
       // resumes without a jump.
-      pipeline_.motion.v = s.qd;
+      for (size_t j = 0; j < kJoints; ++j) pipeline_.motion.v[j] = std::clamp(s.qd[j], -limits_.v_max[j], limits_.v_max[j]);
       pipeline_.motion.a = JointArray{};
     }
     PipelineInput p;

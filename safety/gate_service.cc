@@ -59,6 +59,10 @@ GateService::GateService(bus::Bus& bus, GateConfig config, const GateKeys& keys,
       command_sender_(bus::kRobotCommand.name, keys.safety, config_.id, session_id_),
       status_sender_(bus::kSafetyStatus.name, keys.safety, config_.id, session_id_) {
   rt::ResolveAllocationCounter();
+  // Subscribed first: a failure here throws before any thread exists.
+  subscriptions_.push_back(bus.Subscribe<robot_state_t>(bus::kRobotState, [this](const robot_state_t& m) { OnState(m); }));
+  subscriptions_.push_back(bus.Subscribe<agent_command_t>(bus::kAgentCommand, [this](const agent_command_t& m) { OnCommand(m); }));
+  subscriptions_.push_back(bus.Subscribe<safety_control_t>(bus::kSafetyControl, [this](const safety_control_t& m) { OnControl(m); }));
   publisher_thread_ = std::thread([this] { PublishLoop(); });
   loop_thread_ = std::thread([this] {
     // Threads started by a FIFO thread inherit its policy at io_priority;
@@ -70,9 +74,6 @@ GateService::GateService(bus::Bus& bus, GateConfig config, const GateKeys& keys,
     rt::PrefaultStack(size_t{64} * 1024);
     loop_.Run(stop_);
   });
-  subscriptions_.push_back(bus.Subscribe<robot_state_t>(bus::kRobotState, [this](const robot_state_t& m) { OnState(m); }));
-  subscriptions_.push_back(bus.Subscribe<agent_command_t>(bus::kAgentCommand, [this](const agent_command_t& m) { OnCommand(m); }));
-  subscriptions_.push_back(bus.Subscribe<safety_control_t>(bus::kSafetyControl, [this](const safety_control_t& m) { OnControl(m); }));
   spdlog::info("safety gate: session {}, realtime={} (FIFO {} / {}, memory {}), actors [{}], drivers [{}]", session_id_,
                realtime_.realtime(), config_.rt_priority, config_.io_priority,
                realtime_.memory_locked ? "locked" : "NOT locked", fmt::join(config_.actor_ids, ", "),
@@ -88,7 +89,8 @@ GateService::~GateService() {
 
 void GateService::OnState(const robot_state_t& m) {
   const int64_t received = MonotonicUs();
-  if (!state_receiver_.Accept(m, NowUtime())) return;
+  const int64_t wall = NowUtime();
+  if (!state_receiver_.Accept(m, wall)) return;
   if (m.mode < robot_state_t::MODE_IDLE || m.mode > robot_state_t::MODE_FAULT) {
     bad_mode_.fetch_add(1, std::memory_order_relaxed);
     return;
@@ -97,6 +99,7 @@ void GateService::OnState(const robot_state_t& m) {
   RobotStateInput& s = mail.state;
   s.valid = true;
   s.received_us = received;
+  s.age_at_receipt_us = wall - m.utime;
   s.seq = m.seq;
   s.mode = static_cast<DriverMode>(m.mode);
   CopyJoints(m.q, s.q);
@@ -105,6 +108,7 @@ void GateService::OnState(const robot_state_t& m) {
   std::copy(std::begin(m.f_ext), std::end(m.f_ext), s.f_ext.begin());
   mail.utime = m.utime;
   loop_.state_mailbox().Publish(mail);
+  states_taken_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void GateService::OnCommand(const agent_command_t& m) {
@@ -129,7 +133,11 @@ void GateService::OnCommand(const agent_command_t& m) {
 
 void GateService::OnControl(const safety_control_t& m) {
   if (!control_receiver_.Accept(m, NowUtime())) return;
-  if (m.gate_session_id != session_id_ || m.command != safety_control_t::COMMAND_CLEAR_FAULT) {
+  if (m.command != safety_control_t::COMMAND_CLEAR_FAULT) {
+    bad_mode_.fetch_add(1, std::memory_order_relaxed);  // an unknown command: malformed
+    return;
+  }
+  if (m.gate_session_id != session_id_) {
     other_session_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
@@ -155,7 +163,7 @@ ddpgfd_msgs::safety_status_t GateService::MakeStatus(const LoopOutput& o, int64_
   s.state_to_command_p99_us = static_cast<float>(state_to_command_us_.Quantile(0.99));
   s.loop_allocations = o.allocations;
   s.loop_minor_faults = o.minor_faults;
-  s.states_accepted = state_counters_.accepted.load(std::memory_order_relaxed);
+  s.states_accepted = states_taken_.load(std::memory_order_relaxed);
   s.state_gaps = o.counters.state_gaps;
   s.commands_accepted = commands_taken_.load(std::memory_order_relaxed);  // authentic and for this session
   auto sum = [&](std::atomic<int64_t> msgs::RobotBusCounters::*field) {

@@ -56,7 +56,7 @@ class GateService {
   msgs::SignedReceiver<ddpgfd_msgs::robot_state_t> state_receiver_;
   msgs::SignedReceiver<ddpgfd_msgs::agent_command_t> command_receiver_;
   msgs::SignedReceiver<ddpgfd_msgs::safety_control_t> control_receiver_;
-  std::atomic<int64_t> other_session_{0}, bad_mode_{0}, commands_taken_{0};
+  std::atomic<int64_t> other_session_{0}, bad_mode_{0}, commands_taken_{0}, states_taken_{0};
   int64_t command_serial_ = 0, clear_serial_ = 0;  // each written by one I/O thread
   rt::LatencyHistogram state_to_command_us_;       // written by the publisher thread
   bus::Publisher<ddpgfd_msgs::robot_command_t> command_publisher_;

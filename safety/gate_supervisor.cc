@@ -77,10 +77,13 @@ void Supervisor::TakeCommand(const TickInput& in) {
   // The start command guard: a controller left running from an earlier run
   // (drake-iiwa-driver #33) is already sending when the gate starts; its
   // commands land in the first 250 ms or before the state has been fresh
-  // for 100 ms, and are refused.
+  // for 100 ms, and are refused. The fresh-state part holds motion back in
+  // HOLD only: once moving, a newer command must always replace the older
+  // one (a refused "stop" would leave the last velocity driving the arm).
   const int64_t now = in.now_us;
   const bool too_early = now - started_us_ < config_.start_guard_us;
-  const bool state_unsettled = fresh_since_us_ < 0 || now - fresh_since_us_ < config_.fresh_state_before_commands_us;
+  const bool state_unsettled = state_ == GateState::kHold &&
+                               (fresh_since_us_ < 0 || now - fresh_since_us_ < config_.fresh_state_before_commands_us);
   if (too_early || state_unsettled) {
     counters_.rejected_start_guard++;
     return;
@@ -153,7 +156,8 @@ Decision Supervisor::Tick(const TickInput& in) {
   last_tick_us_ = now;
 
   const RobotStateInput& s = in.state;
-  const int64_t state_age = s.valid ? now - s.received_us : std::numeric_limits<int64_t>::max();
+  const int64_t state_age =
+      s.valid ? now - s.received_us + std::max<int64_t>(0, s.age_at_receipt_us) : std::numeric_limits<int64_t>::max();
   const bool state_fresh = state_age <= config_.state_hold_us;
   if (state_fresh) {
     if (fresh_since_us_ < 0) fresh_since_us_ = now;

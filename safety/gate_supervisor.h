@@ -48,7 +48,8 @@ struct SupervisorConfig {
   // each of the Sawyer's effort limits [80,80,40,40,9,9,9] N m.
   JointArray max_tau_ext{40.0, 40.0, 20.0, 20.0, 4.5, 4.5, 4.5};
   int64_t start_guard_us = 250'000;    // commands in the first 250 ms after start are refused
-  int64_t fresh_state_before_commands_us = 100'000;  // and before 100 ms of fresh state
+  // and, in HOLD (at start, after a clear), before 100 ms of fresh state
+  int64_t fresh_state_before_commands_us = 100'000;
   int64_t clear_min_fault_age_us = 1'000'000;        // a fault is at least 1 s old before it clears
   double rest_speed = 0.01;            // rad/s: every joint below this is "at rest"
 };
@@ -57,6 +58,10 @@ struct SupervisorConfig {
 struct RobotStateInput {
   bool valid = false;          // a state has arrived since start
   int64_t received_us = 0;     // monotonic receive time of the newest
+  // Receive wall time - the driver's measurement time (same host clock; a
+  // state that waited in a queue is as old as its measurement, not its
+  // delivery). Negative values count as 0.
+  int64_t age_at_receipt_us = 0;
   int64_t seq = 0;
   DriverMode mode = DriverMode::kIdle;
   JointArray q{}, qd{}, tau_ext{};

@@ -14,8 +14,17 @@
 
 namespace ddpgfd::rt {
 
-RealtimeReport LockMemory(size_t stack_bytes) {
+RealtimeReport LockMemory(size_t stack_bytes, size_t thread_stack_bytes) {
   RealtimeReport r;
+  // Threads started from now on get small stacks: every page of each is
+  // locked and present, and a killed process's exit frees them in the kernel
+  // (not preemptible here) while the other real-time process waits -- 8 MB
+  // glibc stacks made that a measurable stall of the driver's loop.
+  pthread_attr_t attributes;
+  if (pthread_attr_init(&attributes) == 0) {
+    if (pthread_attr_setstacksize(&attributes, thread_stack_bytes) == 0) pthread_setattr_default_np(&attributes);
+    pthread_attr_destroy(&attributes);
+  }
   // Freed memory stays in the heap, and no allocation gets its own mapping:
   // otherwise another thread's free could return a page and its next malloc
   // fault one in (mlockall locks mappings, it cannot keep them).

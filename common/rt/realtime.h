@@ -22,9 +22,11 @@ struct RealtimeReport {
 // Locks every present and future page of the process (mlockall), keeps
 // freed memory in the process (glibc: no trimming, no mmap'd chunks, so a
 // free/malloc pair outside the loop cannot unmap a page the loop touches),
-// and touches `stack_bytes` of the calling thread's stack. Call once, early,
-// after reading secret files.
-RealtimeReport LockMemory(size_t stack_bytes = 256 * 1024);
+// gives threads started afterwards `thread_stack_bytes` of stack (not
+// glibc's 8 MB: all of it would be locked), and touches `stack_bytes` of the
+// calling thread's stack. Call once, early, after reading secret files and
+// before any thread starts.
+RealtimeReport LockMemory(size_t stack_bytes = 256 * 1024, size_t thread_stack_bytes = 1024 * 1024);
 
 // Puts the calling thread under SCHED_FIFO at `priority` (1..98: 99
 // outranks the kernel's own threads; refused here). Threads created by it

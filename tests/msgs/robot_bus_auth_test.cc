@@ -27,7 +27,7 @@ std::string Hex(std::span<const uint8_t> bytes) {
 
 TEST(RobotBusAuth, HmacSha256MatchesRfc4231) {
   // RFC 4231, test case 2.
-  EXPECT_EQ(Hex(HmacSha256(Bytes("Jefe"), Bytes("what do ya want for nothing?"))),
+  EXPECT_EQ(Hex(*HmacSha256(Bytes("Jefe"), Bytes("what do ya want for nothing?"))),
             "5bdcc146bf60754e6a042426089575c75a003f089d2739839dec58b964ec3843");
 }
 
@@ -87,6 +87,9 @@ TEST(RobotBusAuth, ReplayGuardAcceptsOnlyFreshNewerMessages) {
   EXPECT_EQ(guard.Check(3, 12, 0, now + 30, now + 30), V::kAccepted);  // a restarted actor
   // A message recorded from the earlier session, replayed now: refused.
   EXPECT_EQ(guard.Check(3, 11, 1, now + 10, now + 35), V::kOldSession);
+  // The earlier session still running, sending new messages: it does not take the source back.
+  EXPECT_EQ(guard.Check(3, 11, 9, now + 40, now + 40), V::kOldSession);
+  EXPECT_EQ(guard.Check(3, 12, 1, now + 50, now + 50), V::kAccepted);  // the newer one carries on
   EXPECT_EQ(guard.Check(4, 1, 0, now, now), V::kAccepted);  // sources are independent
   for (int32_t id = 5; id < 19; ++id) EXPECT_EQ(guard.Check(id, 1, 0, now, now), V::kAccepted) << id;  // 16 in all
   EXPECT_EQ(guard.Check(99, 1, 0, now, now), V::kTooManySources);

@@ -108,6 +108,29 @@ TEST(GateSupervisor, RefusesCommandsUntilStateHasBeenFreshFor100ms) {
   EXPECT_EQ(rig.supervisor().counters().rejected_start_guard, 1);
 }
 
+TEST(GateSupervisor, ANewerCommandAlwaysReplacesTheOlderOneWhileMoving) {
+  Rig rig;
+  StartMoving(rig);  // driving at 0.1 rad/s
+  rig.RunUntil(rig.now() + 5 * kMs, /*states=*/false);  // a 5 ms state gap: fresh-state clock restarts
+  rig.RunUntil(rig.now() + 1 * kMs);
+  rig.Command(0.0);  // "stop", 1 ms after the gap
+  const Decision d = rig.Tick();
+  EXPECT_EQ(d.state, GateState::kOk);
+  EXPECT_DOUBLE_EQ(d.u_agent[0], 0.0);  // taken, not refused by the start guard
+  EXPECT_EQ(rig.supervisor().counters().rejected_start_guard, 0);
+}
+
+TEST(GateSupervisor, AQueuedStateIsAsOldAsItsMeasurement) {
+  Rig rig;
+  StartMoving(rig);
+  // Delivered now, measured 11 ms ago (it waited in a receive queue).
+  rig.RunUntil(rig.now() + 1 * kMs);
+  rig.state().age_at_receipt_us = 11 * kMs;
+  const Decision d = rig.Tick();
+  EXPECT_EQ(d.state, GateState::kFault);
+  EXPECT_EQ(d.fault, FaultCode::kStateStale);
+}
+
 TEST(GateSupervisor, SilentAgentGoesStaleAfter300msAndResumesOnAFreshCommand) {
   Rig rig;
   StartMoving(rig);

@@ -50,6 +50,12 @@ DemoResult RunRobotDemo(bus::Bus& bus, const DemoOptions& o) {
     next += period;
     const auto state = watch.state();
     const auto status = watch.status();
+    if (status && status->session_id != gate->session_id) {
+      // A new gate: this run was for the old one (a controller left from an
+      // earlier session must not follow a restarted gate).
+      result.reason = "the gate restarted";
+      break;
+    }
     if (status && status->state == safety_status_t::STATE_FAULT) {
       result.reason = "the gate faulted (fault " + std::to_string(status->fault_code) + ")";
       break;
@@ -70,7 +76,7 @@ DemoResult RunRobotDemo(bus::Bus& bus, const DemoOptions& o) {
     }
     const std::vector<float> action = demonstrator.Act(obs);
     agent_command_t c{};
-    c.gate_session_id = status->session_id;
+    c.gate_session_id = gate->session_id;
     for (size_t j = 0; j < 7; ++j) {
       const float a = j < action.size() && std::isfinite(action[j]) ? std::clamp(action[j], -1.0f, 1.0f) : 0.0f;
       c.qd[j] = sim::InsertionEnv::kActionScale * a;
