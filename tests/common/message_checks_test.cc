@@ -7,6 +7,7 @@
 #include <random>
 #include <tuple>
 
+#include "lcmtypes/ddpgfd_msgs/safety_control_t.hpp"
 #include "lcmtypes/message_fill.h"
 #include "lcmtypes/message_list.h"
 #include "tests/support/payload_hash.h"
@@ -149,7 +150,9 @@ TEST(MessageList, FingerprintsNameTheirTypes) {
   EXPECT_EQ(TypeNameForFingerprint(ddpgfd_msgs::robot_state_t::getHash()), "ddpgfd_msgs.robot_state_t");
   EXPECT_EQ(TypeNameForFingerprint(0x1234), "");
   EXPECT_STREQ(FullTypeName<ddpgfd_msgs::transition_t>(), "ddpgfd_msgs.transition_t");
-  EXPECT_EQ(std::tuple_size_v<AllMessageTypes>, 15u);
+  EXPECT_EQ(TypeNameForFingerprint(ddpgfd_msgs::safety_control_t::getHash()), "ddpgfd_msgs.safety_control_t");
+  // The top-level types (those a channel carries): 16 since SAFETY_CONTROL.
+  EXPECT_EQ(std::tuple_size_v<AllMessageTypes>, 16u);
 }
 
 }  // namespace
