@@ -53,4 +53,19 @@ expect_exit2 "driver, missing key file" "/no/such.keys" \
 expect_exit2 "driver, vendor backend without an SDK" "vendor" \
   "$build/robot_driver/ddpgfd-driver" "${inproc[@]}" --driver.key_file "$tmp/robot.keys" --driver.backend vendor
 expect_exit2 "safety keys, existing file" "robot.keys" "$build/tools/ddpgfd" safety keys --out "$tmp/robot.keys"
+# Without CAP_SYS_NICE and CAP_IPC_LOCK (and root's RLIMIT_RTPRIO of 0) SCHED_FIFO
+# and mlockall are refused: with safety.require_realtime the gate refuses to
+# start; without it, it says so loudly and runs.
+norealtime=(setpriv --bounding-set -sys_nice,-ipc_lock --inh-caps -sys_nice,-ipc_lock)
+expect_exit2 "safety, real time refused and required" "safety.require_realtime" \
+  "${norealtime[@]}" "$build/safety/ddpgfd-safety" "${inproc[@]}" --safety.key_file "$tmp/robot.keys" \
+  --safety.require_realtime true
+"${norealtime[@]}" "$build/safety/ddpgfd-safety" "${inproc[@]}" --safety.key_file "$tmp/robot.keys" > "$tmp/nort" 2>&1 &
+gate=$!
+sleep 2
+kill -TERM "$gate"; wait "$gate"; rc=$?
+if [[ $rc -ne 0 ]] || ! grep -q "NOT REAL-TIME" "$tmp/nort" || ! grep -q "realtime=false" "$tmp/nort"; then
+  echo "FAIL: a gate without real time did not run and say so (exit $rc):" >&2; cat "$tmp/nort" >&2; exit 1
+fi
+passed=$((passed + 1))
 echo "$passed passed, 0 failed"

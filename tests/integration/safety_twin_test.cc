@@ -196,6 +196,20 @@ class SafetyTwin : public ::testing::Test {
     return r;
   }
 
+  // kill -9 `process` (the wrist turning), wait, and measure the stop from
+  // the kill on.
+  Stop KillAndMeasureStop(const std::string& process, int wait_ms) {
+    const int64_t killed = NowUtime();
+    processes_[process]->Signal(SIGKILL);
+    std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));
+    const Stop stop = MeasureStop(killed);
+    EXPECT_GT(stop.speed_before, 0.22) << "the wrist was not turning";
+    EXPECT_GE(stop.decelerating_us, 0) << "never braked";
+    std::printf("%s killed: decelerating after %.1f ms, at rest after %.1f ms\n", process.c_str(),
+                Ms(stop.decelerating_us), Ms(stop.rest_us));
+    return stop;
+  }
+
   // The state stream around `t0`, for a failure's message.
   void PrintTrace(int64_t t0) {
     {
@@ -226,15 +240,8 @@ class SafetyTwin : public ::testing::Test {
 
 TEST_F(SafetyTwin, ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms) {
   StartMoving();
-  const int64_t killed = NowUtime();
-  processes_["agent"]->Signal(SIGKILL);
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
-  const Stop stop = MeasureStop(killed);
-  ASSERT_GT(stop.speed_before, 0.22);
-  ASSERT_GE(stop.decelerating_us, 0);
+  const Stop stop = KillAndMeasureStop("agent", 800);
   ASSERT_GE(stop.rest_us, 0);
-  std::printf("actor killed: decelerating after %.1f ms, at rest after %.1f ms\n", Ms(stop.decelerating_us),
-              Ms(stop.rest_us));
   EXPECT_LE(stop.decelerating_us, 302 * kMs);
   EXPECT_LE(stop.rest_us, 500 * kMs);
   const auto status = LastStatus();
@@ -257,14 +264,8 @@ TEST_F(SafetyTwin, DriverStoppedTheGateFaultsWithin11ms) {
 TEST_F(SafetyTwin, GateKilledTheDriverDeceleratesWithin6msAndRestsWithin100ms) {
   StartMoving();
   const int64_t killed = NowUtime();
-  processes_["safety"]->Signal(SIGKILL);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const Stop stop = MeasureStop(killed);
-  ASSERT_GT(stop.speed_before, 0.22);
-  ASSERT_GE(stop.decelerating_us, 0);
+  const Stop stop = KillAndMeasureStop("safety", 300);
   ASSERT_GE(stop.rest_us, 0);
-  std::printf("gate killed: decelerating after %.1f ms, at rest after %.1f ms\n", Ms(stop.decelerating_us),
-              Ms(stop.rest_us));
   EXPECT_LE(stop.decelerating_us, 6 * kMs);
   EXPECT_LE(stop.rest_us, 100 * kMs);
   if (HasFailure()) PrintTrace(killed);
