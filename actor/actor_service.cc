@@ -14,9 +14,29 @@
 
 namespace ddpgfd::actor {
 
+namespace {
+
+std::unique_ptr<sim::Environment> MakeActorEnvironment(bus::Bus& bus, const ActorServiceConfig& c) {
+  if (c.env == "robot") return std::make_unique<RobotEnvironment>(bus, c.task, c.actor_id, c.robot);
+  return sim::MakeEnvironment(c.task);
+}
+
+ActorServiceConfig Checked(ActorServiceConfig c) {
+  c.Validate();
+  // A robot cannot pause for the learner: its transitions never wait.
+  if (c.env == "robot") c.never_wait = true;
+  return c;
+}
+
+}  // namespace
 
 void ActorServiceConfig::Validate() const {
   if (actor_id < 0) throw StartupError("actor_id: must be >= 0");
+  if (env != "sim" && env != "robot") throw StartupError("env: use sim | robot");
+  if (env == "robot") {
+    if (!sim::IsInsertionTask(task)) throw StartupError("task: a robot actor runs peg | drive | clip | cable, not '" + task + "'");
+    robot.Validate();
+  }
   if (seed < 0) throw StartupError("seed: must be >= 0");
   if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("noise: must be in [0, 10]");
   if (n_step < 1 || n_step > 1000) throw StartupError("n_step: must be in [1, 1000]");
@@ -31,6 +51,8 @@ void ActorServiceConfig::Validate() const {
 
 void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
   r.Add("actor_id", &c.actor_id, "this actor's id: (actor_id, seq) names each batch");
+  r.Add("env", &c.env, "sim (the task simulated here) | robot (the arm through the safety gate; implies never_wait)");
+  RegisterRobotEnvironmentConfig(r, c.robot);
   r.Add("task", &c.task, "task: slot, peg, drive, clip, cable");
   r.AddEnum("reward", &c.reward, core::RewardKindNames(), "reward that trains");
   r.Add("seed", &c.seed, "seed of the episodes and the noise");
@@ -50,8 +72,8 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
 
 ActorService::ActorService(bus::Bus& bus, ActorServiceConfig config)
     : bus_(bus),
-      config_((config.Validate(), std::move(config))),
-      env_(sim::MakeEnvironment(config_.task)),
+      config_(Checked(std::move(config))),
+      env_(MakeActorEnvironment(bus, config_)),
       batch_pub_(bus.MakePublisher(bus::kTransitions)),
       report_pub_(bus.MakePublisher(bus::kEpisodeReport)),
       stats_pub_(bus.MakePublisher(bus::kActorStats)) {
@@ -85,6 +107,7 @@ void ActorService::Stop() {
     MutexLock lock(mutex_);
     stop_ = true;
   }
+  env_->Interrupt();
   wake_.notify_all();
 }
 
@@ -236,8 +259,14 @@ void ActorService::Run() {
       MutexLock lock(mutex_);
       policy = policy_;  // one version per episode
     }
+    env_->SetPolicyVersion(policy->version);
     auto obs = env_->Reset(episode_seed++);
+    {
+      MutexLock lock(mutex_);
+      if (stop_) break;
+    }
     ddpgfd_msgs::episode_report_t report{};
+    bool aborted = false;
     report.steps_to_success = -1;
     for (int t = 0; t < env_->max_steps(); ++t) {
       policy->Act(obs, action, ws);
@@ -245,6 +274,10 @@ void ActorService::Run() {
         for (auto& a : action) a = std::clamp(a + noise(rng), -1.0f, 1.0f);
       }
       const auto r = env_->Step(action);
+      if (r.aborted) {
+        aborted = true;
+        break;
+      }
       const float reward = core::TrainingReward(config_.reward, r.sparse_reward, r.shaped_reward);
       episode.steps.push_back({obs, action, reward, r.shaped_reward});
       report.sparse_return += r.sparse_reward;
@@ -258,6 +291,10 @@ void ActorService::Run() {
         if (r.success) report.steps_to_success = t + 1;
         break;
       }
+    }
+    if (aborted) {
+      ++aborted_episodes_;
+      continue;  // not data: neither sent nor reported
     }
     episode.final_obs = obs;
     const int64_t episode_id = episodes_++;

@@ -12,6 +12,7 @@
 #include "common/config/config_registry.h"
 #include "common/mutex.h"
 #include "core/policy.h"
+#include "actor/robot_environment.h"
 #include "core/reward_kind.h"
 #include "sim/environment.h"
 
@@ -19,6 +20,8 @@ namespace ddpgfd::actor {
 
 struct ActorServiceConfig {
   int32_t actor_id = 0;
+  std::string env = "sim";        // sim: the task simulated in this process | robot: the arm through the gate (never_wait)
+  RobotEnvironmentConfig robot;   // env=robot
   std::string task = "slot";
   core::RewardKind reward = core::RewardKind::kSparse;  // the reward that trains
   int64_t seed = 1;               // base of the episode seeds and the noise (DeriveSeed with actor_id)
@@ -42,7 +45,8 @@ struct ActorServiceConfig {
 
 void RegisterActorServiceConfig(ConfigRegistry& registry, ActorServiceConfig& config);
 
-// One environment acting with the newest policy weights plus Gaussian noise:
+// One environment (simulated, or the robot: RobotEnvironment) acting with the
+// newest policy weights plus Gaussian noise:
 // each episode becomes one transition batch (1-step and n-step fields,
 // tagged with the weights version), streamed to the replay server and kept
 // until acknowledged, resent after a replay restart; every episode is
@@ -60,6 +64,7 @@ class ActorService {
 
   int64_t env_steps() const { return env_steps_.load(); }
   int64_t batches_sent() const { return next_seq_; }
+  int64_t aborted_episodes() const { return aborted_episodes_; }
   int64_t policy_version() const EXCLUDES(mutex_);
 
  private:
@@ -88,6 +93,7 @@ class ActorService {
 
   std::atomic<int64_t> env_steps_{0};
   int64_t episodes_ = 0;
+  int64_t aborted_episodes_ = 0;  // not data (robot: a gate fault or restart, stale state)
   int64_t next_seq_ = 0;
   int64_t transitions_sent_ = 0;
   bus::Publisher<ddpgfd_msgs::transition_batch_t> batch_pub_;

@@ -1,4 +1,4 @@
-// ddpgfd-actor: one simulated environment acting for the learner (or an evaluator).
+// ddpgfd-actor: one environment -- simulated, or the robot through the safety gate -- acting for the learner (or an evaluator).
 #include <spdlog/spdlog.h>
 
 #include "actor/actor_service.h"
@@ -14,15 +14,17 @@ int main(int argc, char** argv) {
   bus::RegisterBusConfig(registry, bus_config);
   actor::RegisterActorServiceConfig(registry, config);
   const ServiceSpec spec{"ddpgfd-actor",
-                         "A simulated actor: acts with the newest policy weights plus Gaussian noise, streams each "
+                         "An actor: acts with the newest policy weights plus Gaussian noise, streams each "
                          "episode's transitions to ddpgfd-replay until acknowledged, reports episodes; --eval acts "
-                         "without noise and sends nothing.",
+                         "without noise and sends nothing. --env sim (default) simulates the task in this process; "
+                         "--env robot acts on the arm through ddpgfd-safety (ROBOT_STATE in, signed AGENT_COMMAND "
+                         "out, the socket from SCENE_STATE; needs --robot.key_file), never waiting for the learner.",
                          [&] { return config.eval ? "evaluator" : "actor"; }};
   return RunService(argc, argv, spec, registry, [&] {
     bus::Bus bus(bus_config);
     actor::ActorService service(bus, config);
     RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
-    spdlog::info("stopped after {} env steps, {} batches, weights version {}", service.env_steps(),
-                 service.batches_sent(), service.policy_version());
+    spdlog::info("stopped after {} env steps, {} batches, {} aborted episodes, weights version {}",
+                 service.env_steps(), service.batches_sent(), service.aborted_episodes(), service.policy_version());
   });
 }

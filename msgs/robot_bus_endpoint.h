@@ -12,6 +12,8 @@
 #include "lcmtypes/ddpgfd_msgs/robot_state_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/safety_control_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/safety_status_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/scene_reset_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/scene_state_t.hpp"
 #include "msgs/robot_bus_messages.h"
 
 namespace ddpgfd::msgs {
@@ -37,6 +39,15 @@ inline bool FiniteValues(const ddpgfd_msgs::robot_state_t& m) {
 }
 inline bool FiniteValues(const ddpgfd_msgs::safety_status_t&) { return true; }
 inline bool FiniteValues(const ddpgfd_msgs::safety_control_t&) { return true; }
+inline bool FiniteValues(const ddpgfd_msgs::scene_reset_t&) { return true; }
+// A scene's pose: finite, the quaternion of unit length (within 1e-3).
+inline bool FiniteValues(const ddpgfd_msgs::scene_state_t& m) {
+  auto finite = [](const auto& a) { return std::all_of(std::begin(a), std::end(a), [](double x) { return std::isfinite(x); }); };
+  if (!finite(m.socket_pos) || !finite(m.socket_quat)) return false;
+  double n = 0;
+  for (double x : m.socket_quat) n += x * x;
+  return std::abs(n - 1.0) < 2e-3;
+}
 
 // Drops by reason. Written by one I/O thread, read by any (relaxed).
 struct RobotBusCounters {

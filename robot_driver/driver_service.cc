@@ -47,6 +47,7 @@ DriverKeys LoadDriverKeys(const std::string& key_file) {
   DriverKeys k;
   k.driver = msgs::RoleKey(key_file, "driver");
   k.safety = msgs::RoleKey(key_file, "safety");
+  k.actor = msgs::RoleKey(key_file, "actor");
   return k;
 }
 
@@ -82,6 +83,9 @@ DriverService::DriverService(bus::Bus& bus, const DriverConfig& config, const Dr
     Stop();
     throw;
   }
+  if (backend_->has_scene()) {
+    scene_ = std::make_unique<ScenePublisher>(bus, keys.driver, keys.actor, *backend_, config_.id, session_id_);
+  }
   // Last: from here on commands reach the loop.
   commands_ = bus.Subscribe<ddpgfd_msgs::robot_command_t>(
       bus::kRobotCommand, [this](const ddpgfd_msgs::robot_command_t& m) {
@@ -98,6 +102,7 @@ void DriverService::Stop() {
   if (loop_thread_.joinable()) loop_thread_.join();
   stopped_at_rest_ = loop_.AtRestNow();
   commands_.reset();
+  scene_.reset();
   backend_->Close();
 }
 
@@ -118,7 +123,11 @@ std::string DriverService::DescribeCounters() const {
     << (Load(l.loop_allocations) < 0 ? std::string("uncounted (no allocation counter preloaded)")
                                        : std::to_string(Load(l.loop_allocations)))
     << " allocations and " << Load(l.loop_minor_faults) << " page faults in the loop; ROBOT_STATE published " << publisher_.published() << " ("
-    << publisher_.publish_errors() << " failed); " << backend_->Summary();
+    << publisher_.publish_errors() << " failed); "
+    << (scene_ ? "SCENE_STATE published " + std::to_string(scene_->published()) + ", scene resets accepted " +
+                     std::to_string(Load(scene_->request_counters().accepted)) + "; "
+               : std::string())
+    << backend_->Summary();
   return s.str();
 }
 

@@ -13,6 +13,7 @@
 #include "robot_driver/driver_config.h"
 #include "robot_driver/driver_loop.h"
 #include "robot_driver/robot_backend.h"
+#include "robot_driver/scene_publisher.h"
 #include "robot_driver/state_publisher.h"
 
 namespace ddpgfd::robot_driver {
@@ -20,7 +21,7 @@ namespace ddpgfd::robot_driver {
 // The two robot-bus keys the driver uses: it signs with its own and checks
 // commands with the gate's. Throws StartupError naming the file (and role).
 struct DriverKeys {
-  msgs::Key driver{}, safety{};
+  msgs::Key driver{}, safety{}, actor{};  // actor: scene reset requests
 };
 DriverKeys LoadDriverKeys(const std::string& key_file);
 
@@ -28,7 +29,8 @@ DriverKeys LoadDriverKeys(const std::string& key_file);
 std::unique_ptr<RobotBackend> MakeBackend(const DriverConfig& config);
 
 // The running driver on a bus: the command inbox (subscribed to
-// ROBOT_COMMAND), the state publisher thread (ROBOT_STATE) and the 1 kHz
+// ROBOT_COMMAND), the state publisher thread (ROBOT_STATE), the scene
+// publisher (SCENE_STATE / SCENE_RESET, a backend with a scene) and the 1 kHz
 // loop on its own thread at SCHED_FIFO rt_priority, over an opened backend.
 // Usable in-process (tests, one-process stacks) as well as by RunDriver.
 class DriverService {
@@ -62,6 +64,7 @@ class DriverService {
   StatePublisher publisher_;
   DriverLoop loop_;
   bus::Subscription commands_;
+  std::unique_ptr<ScenePublisher> scene_;  // a backend with a scene (the twin)
   std::atomic<bool> stop_{false};
   // A member, not a local: the loop thread may still be inside set_value when get() returns.
   std::promise<rt::RealtimeReport> loop_started_;

@@ -58,6 +58,11 @@ void MujocoTwin::Open() {
   jacr_.assign(3 * static_cast<size_t>(m->nv), 0.0);
   command_.fill(0.0);
   time0_ = env_->data()->time;
+  {
+    const auto pose = env_->socket_pose();
+    scene_now_ = ScenePose{pose.pos, pose.quat, 0, 0};
+    scene_.Publish(scene_now_);
+  }
   warnings_seen_ = 0;
   fault_ = false;
   clock_started_ = false;
@@ -110,6 +115,7 @@ bool MujocoTwin::Read(int64_t now_ns, RobotReading* out) {
     synced_ns_ = now_ns - kDtNs;
     owed = 1;
   }
+  ApplySceneRequest();
   const int64_t steps = std::min<int64_t>(owed, config_.max_catchup_steps);
   for (int64_t k = 0; k < steps; ++k) StepOnce();
   synced_ns_ += steps * kDtNs;
@@ -205,13 +211,48 @@ void MujocoTwin::Close() {
   open_ = false;
 }
 
+void MujocoTwin::RequestSceneReset(int64_t reset_id, int64_t requester_session_id, uint64_t seed) {
+  std::lock_guard<std::mutex> lock(request_mutex_);
+  request_pending_ = true;
+  request_id_ = reset_id;
+  request_session_ = requester_session_id;
+  request_seed_ = seed;
+}
+
+void MujocoTwin::ApplySceneRequest() {
+  // try_lock: the loop never waits for a requester (it tries again next tick).
+  std::unique_lock<std::mutex> lock(request_mutex_, std::try_to_lock);
+  if (!lock.owns_lock() || !request_pending_) return;
+  request_pending_ = false;
+  const int64_t id = request_id_, session = request_session_;
+  const uint64_t seed = request_seed_;
+  lock.unlock();
+  if (id == scene_now_.reset_id && session == scene_now_.requester_session_id) {
+    scene_.Publish(scene_now_);  // a repeated request: the answer again, the socket stays
+    return;
+  }
+  // Between physics steps, as sim/'s Reset places it; the arm stays where it is.
+  env_->PlaceSocket(seed);
+  const auto pose = env_->socket_pose();
+  scene_now_ = ScenePose{pose.pos, pose.quat, id, session};
+  scene_.Publish(scene_now_);
+  Add(counters_.scene_resets, 1);
+}
+
+bool MujocoTwin::Scene(ScenePose* out) {
+  if (scene_.TakeNewest(&scene_read_)) scene_read_valid_ = true;
+  if (scene_read_valid_) *out = scene_read_;
+  return scene_read_valid_;
+}
+
 std::string MujocoTwin::Summary() const {
   std::ostringstream s;
   s << "twin: " << counters_.steps.load(std::memory_order_relaxed) << " physics steps ("
     << counters_.catchup_steps.load(std::memory_order_relaxed) << " catching up), "
     << counters_.resyncs.load(std::memory_order_relaxed) << " re-syncs dropping "
     << counters_.dropped_steps.load(std::memory_order_relaxed) << " steps, "
-    << counters_.faults.load(std::memory_order_relaxed) << " physics faults";
+    << counters_.faults.load(std::memory_order_relaxed) << " physics faults, "
+    << counters_.scene_resets.load(std::memory_order_relaxed) << " scene resets";
   return s.str();
 }
 

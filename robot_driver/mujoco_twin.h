@@ -4,9 +4,11 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
+#include "common/rt/latest_value.h"
 #include "robot_driver/robot_backend.h"
 #include "sim/insertion_env.h"
 
@@ -66,6 +68,9 @@ class MujocoTwin final : public RobotBackend {
   bool ClearFault() override;
   void Close() override;
   std::string Summary() const override;
+  bool has_scene() const override { return true; }
+  void RequestSceneReset(int64_t reset_id, int64_t requester_session_id, uint64_t seed) override;
+  bool Scene(ScenePose* out) override;  // one reader thread (the scene publisher)
 
   // Counters (written by the loop, read by any thread).
   struct Counters {
@@ -74,6 +79,7 @@ class MujocoTwin final : public RobotBackend {
     std::atomic<int64_t> resyncs{0};        // backlogs dropped
     std::atomic<int64_t> dropped_steps{0};  // steps dropped by those
     std::atomic<int64_t> faults{0};         // physics gone non-finite
+    std::atomic<int64_t> scene_resets{0};   // sockets re-placed on request
   };
   const Counters& counters() const { return counters_; }
 
@@ -85,6 +91,7 @@ class MujocoTwin final : public RobotBackend {
   void StepOnce();
   bool PhysicsBroken();
   void ComputeExternal(RobotReading* out);
+  void ApplySceneRequest();  // on the loop, between physics steps
   // One writer (the loop): a load and a store, no locked read-modify-write.
   static void Add(std::atomic<int64_t>& c, int64_t n) { c.store(c.load(std::memory_order_relaxed) + n, std::memory_order_relaxed); }
 
@@ -101,6 +108,17 @@ class MujocoTwin final : public RobotBackend {
   // Scratch, sized at Open: nothing is allocated per tick.
   std::vector<double> contact_force_, qfrc_, jacp_, jacr_;
   Counters counters_;
+  // Scene requests (any thread -> the loop): the newest one wins. A mutex,
+  // not atomics, since the three values belong together -- but the loop
+  // only ever try-locks it, so it never waits for a requester.
+  std::mutex request_mutex_;
+  bool request_pending_ = false;
+  int64_t request_id_ = 0, request_session_ = 0;
+  uint64_t request_seed_ = 0;
+  rt::LatestValue<ScenePose> scene_;  // the loop -> the scene publisher
+  ScenePose scene_now_;               // the loop's own copy
+  ScenePose scene_read_;              // the reader's newest
+  bool scene_read_valid_ = false;
 };
 
 }  // namespace ddpgfd::robot_driver

@@ -60,6 +60,22 @@ class RobotBackend {
 
   // The backend's counters, one line for the driver's log.
   virtual std::string Summary() const = 0;
+
+  // The task scene beside the arm, where the backend owns one: the twin
+  // does (its socket); a real arm does not (on a real cell a calibration
+  // tool publishes the scene, `ddpgfd scene`). Both calls are safe from any
+  // thread: a reset request is handed to the loop, which re-places the
+  // scene between two physics steps and hands back the result.
+  struct ScenePose {
+    std::array<double, 3> socket_pos{};
+    std::array<double, 4> socket_quat{1, 0, 0, 0};  // w x y z
+    int64_t reset_id = 0;                           // the request it answers (0: the opening scene)
+    int64_t requester_session_id = 0;
+  };
+  virtual bool has_scene() const { return false; }
+  virtual void RequestSceneReset(int64_t /*reset_id*/, int64_t /*requester_session_id*/, uint64_t /*seed*/) {}
+  // False when the backend has no scene (or none yet).
+  virtual bool Scene(ScenePose* /*out*/) { return false; }
 };
 
 }  // namespace ddpgfd::robot_driver

@@ -14,6 +14,9 @@ struct StepResult {
   bool terminated = false;     // goal reached: the episode ends, no bootstrap
   bool truncated = false;      // time limit: the episode ends, bootstrap
   bool success = false;
+  // The episode cannot go on and is not data (a robot's gate faulted or
+  // restarted, its state went stale, the actor is stopping): drop it.
+  bool aborted = false;
 };
 
 // A task the actor runs: continuous actions in [-1, 1]^act_dim.
@@ -26,6 +29,10 @@ class Environment {
   virtual int max_steps() const = 0;
   virtual std::vector<float> Reset(uint64_t seed) = 0;
   virtual StepResult Step(const std::vector<float>& action) = 0;
+  // The weights version that acts from now on (a robot stamps its commands with it).
+  virtual void SetPolicyVersion(int64_t /*version*/) {}
+  // From another thread: a blocking Reset or Step returns soon (Step aborted).
+  virtual void Interrupt() {}
 };
 
 // A scripted demonstrator for a task: acts from the true state, imperfectly.

@@ -51,7 +51,19 @@ void InsertionEnv::ResetScene(uint64_t seed) {
   mjModel* m = model_.get();
   mjData* d = data_.get();
   mj_resetData(m, d);
-  // The socket: a uniform offset in x, y and yaw around the model's pose.
+  measured_ = false;
+  PlaceSocket(rng);
+  // The arm: home pose plus joint noise, at rest; the plug's own joints at their reference.
+  std::normal_distribution<double> noise(0.0, spec_.home_noise);
+  for (int j = 0; j < kArmDofs; ++j) d->qpos[j] = spec_.home_q[static_cast<size_t>(j)] + noise(rng);
+  SetPassiveJointsToRest(m, d, kArmDofs);
+  mj_forward(m, d);
+  steps_ = 0;
+}
+
+void InsertionEnv::PlaceSocket(std::mt19937_64& rng) {
+  // A uniform offset in x, y and yaw around the model's pose.
+  mjModel* m = model_.get();
   std::uniform_real_distribution<double> xy(-spec_.socket_range_xy, spec_.socket_range_xy);
   std::uniform_real_distribution<double> yaw(-spec_.socket_range_yaw, spec_.socket_range_yaw);
   m->body_pos[3 * socket_body_ + 0] = socket_pos0_[0] + xy(rng);
@@ -60,12 +72,43 @@ void InsertionEnv::ResetScene(uint64_t seed) {
   const double half = 0.5 * yaw(rng);
   const double turn[4] = {std::cos(half), 0, 0, std::sin(half)};
   mju_mulQuat(m->body_quat + ptrdiff_t{4} * socket_body_, turn, socket_quat0_.data());
-  // The arm: home pose plus joint noise, at rest; the plug's own joints at their reference.
-  std::normal_distribution<double> noise(0.0, spec_.home_noise);
-  for (int j = 0; j < kArmDofs; ++j) d->qpos[j] = spec_.home_q[static_cast<size_t>(j)] + noise(rng);
+}
+
+void InsertionEnv::PlaceSocket(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  PlaceSocket(rng);
+  mj_kinematics(model_.get(), data_.get());
+}
+
+InsertionEnv::SocketPose InsertionEnv::socket_pose() const {
+  // The model's pose (what Reset placed, what SetSocketPose set): the socket
+  // is fixed to the world, so it is also its pose in mjData after mj_forward.
+  SocketPose p;
+  for (size_t i = 0; i < 3; ++i) p.pos[i] = model_->body_pos[3 * socket_body_ + static_cast<int>(i)];
+  for (size_t i = 0; i < 4; ++i) p.quat[i] = model_->body_quat[4 * socket_body_ + static_cast<int>(i)];
+  return p;
+}
+
+void InsertionEnv::SetSocketPose(const SocketPose& pose) {
+  mjModel* m = model_.get();
+  for (size_t i = 0; i < 3; ++i) m->body_pos[3 * socket_body_ + static_cast<int>(i)] = pose.pos[i];
+  double quat[4] = {pose.quat[0], pose.quat[1], pose.quat[2], pose.quat[3]};
+  mju_normalize4(quat);
+  for (size_t i = 0; i < 4; ++i) m->body_quat[4 * socket_body_ + static_cast<int>(i)] = quat[i];
+  mj_kinematics(m, data_.get());
+}
+
+void InsertionEnv::SetMeasuredArm(const MeasuredArm& arm) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  for (int j = 0; j < kArmDofs; ++j) {
+    d->qpos[m->jnt_qposadr[j]] = arm.q[static_cast<size_t>(j)];
+    d->qvel[m->jnt_dofadr[j]] = arm.qd[static_cast<size_t>(j)];
+  }
   SetPassiveJointsToRest(m, d, kArmDofs);
-  mj_forward(m, d);
-  steps_ = 0;
+  mj_kinematics(m, d);
+  measured_tau_ = arm.tau;
+  measured_ = true;
 }
 
 std::vector<float> InsertionEnv::SetArmPose(const std::array<double, kArmDofs>& q) {
@@ -110,6 +153,7 @@ StepResult InsertionEnv::Step(const std::vector<float>& action) {
                         : 0.0f;
     velocity[static_cast<size_t>(j)] = kActionScale * a;
   }
+  measured_ = false;
   StepPhysics(velocity);
   ++steps_;
   const Rewards r = ComputeRewards();
@@ -154,7 +198,9 @@ std::vector<float> InsertionEnv::Observe() const {
   obs.reserve(kObsDim);
   for (int j = 0; j < kArmDofs; ++j) obs.push_back(static_cast<float>(d->qpos[m->jnt_qposadr[j]]));
   for (int j = 0; j < kArmDofs; ++j) obs.push_back(static_cast<float>(d->qvel[m->jnt_dofadr[j]]));
-  for (int j = 0; j < kArmDofs; ++j) obs.push_back(static_cast<float>(d->actuator_force[j]));
+  for (int j = 0; j < kArmDofs; ++j) {
+    obs.push_back(static_cast<float>(measured_ ? measured_tau_[static_cast<size_t>(j)] : d->actuator_force[j]));
+  }
   for (int b : {socket_body_, plug_body_}) {
     for (int i = 0; i < 3; ++i) obs.push_back(static_cast<float>(d->xpos[3 * b + i]));
     for (int i = 0; i < 4; ++i) obs.push_back(static_cast<float>(d->xquat[4 * b + i]));

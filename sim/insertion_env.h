@@ -76,6 +76,29 @@ class InsertionEnv final : public Environment {
   int plug_body() const { return plug_body_; }
   std::vector<float> Observe() const;
 
+  // The socket's pose in the world (the scene a robot actor is told about).
+  struct SocketPose {
+    std::array<double, 3> pos{};
+    std::array<double, 4> quat{1, 0, 0, 0};  // w x y z
+  };
+  SocketPose socket_pose() const;
+  // Re-places only the socket, drawn from `seed` as Reset draws it (the arm
+  // stays): the twin's scene reset. No allocation.
+  void PlaceSocket(uint64_t seed);
+  void SetSocketPose(const SocketPose& pose);
+
+  // The second source of state (a robot actor): the arm as measured -- joint
+  // positions, velocities and torques -- placed into this model by forward
+  // kinematics (the plug where the grasp holds it, its own joints at rest).
+  // Observe() and ComputeRewards() then describe the measured arm in the
+  // scene set by SetSocketPose: the same code as the simulated source, with
+  // the measured torques in place of the servos' forces. The next
+  // Reset/Step returns to simulated state.
+  struct MeasuredArm {
+    std::array<double, kArmDofs> q{}, qd{}, tau{};
+  };
+  void SetMeasuredArm(const MeasuredArm& arm);
+
  private:
   InsertionTaskSpec spec_;
   ModelPtr model_;
@@ -86,6 +109,9 @@ class InsertionEnv final : public Environment {
   std::vector<int> tips_, goals_, openings_;
   std::array<double, 3> socket_pos0_{};
   std::array<double, 4> socket_quat0_{};
+  bool measured_ = false;  // Observe reports measured_tau_ (SetMeasuredArm)
+  std::array<double, kArmDofs> measured_tau_{};
+  void PlaceSocket(std::mt19937_64& rng);
 };
 
 }  // namespace ddpgfd::sim

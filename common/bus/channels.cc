@@ -44,6 +44,9 @@ ChannelTable ChannelTable::Default() {
   t.specs_.push_back(Spec(kSafetyStatus, BusKind::kLcmRobot, Qos::BestEffort(8)));
   // Operator commands are rare; a few queued so that none is lost behind another.
   t.specs_.push_back(Spec(kSafetyControl, BusKind::kLcmRobot, Qos::BestEffort(4)));
+  // Scene: the newest pose counts (it is republished); a reset request is resent until answered.
+  t.specs_.push_back(Spec(kSceneState, BusKind::kLcmRobot, Qos::BestEffort(4)));
+  t.specs_.push_back(Spec(kSceneReset, BusKind::kLcmRobot, Qos::BestEffort(4)));
   t.specs_.push_back(Spec(kBenchLcm, BusKind::kLcmTraining, Qos::BestEffort(4096)));
   t.specs_.push_back(Spec(kBenchDds, BusKind::kDds, Qos::ReliableKeepAll(256)));
   return t;

@@ -22,6 +22,8 @@
 #include "lcmtypes/ddpgfd_msgs/robot_state_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/safety_control_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/safety_status_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/scene_reset_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/scene_state_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/sample_request_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/sample_response_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/transition_ack_t.hpp"
@@ -48,6 +50,9 @@ inline constexpr Channel<ddpgfd_msgs::robot_command_t> kRobotCommand{"ROBOT_COMM
 inline constexpr Channel<ddpgfd_msgs::agent_command_t> kAgentCommand{"AGENT_COMMAND"};
 inline constexpr Channel<ddpgfd_msgs::safety_status_t> kSafetyStatus{"SAFETY_STATUS"};
 inline constexpr Channel<ddpgfd_msgs::safety_control_t> kSafetyControl{"SAFETY_CONTROL"};
+// The task scene beside the arm (robot LCM URL): where the socket is, and requests to re-place it.
+inline constexpr Channel<ddpgfd_msgs::scene_state_t> kSceneState{"SCENE_STATE"};
+inline constexpr Channel<ddpgfd_msgs::scene_reset_t> kSceneReset{"SCENE_RESET"};
 // The bus benchmark, one channel per bus.
 inline constexpr Channel<ddpgfd_msgs::bench_payload_t> kBenchLcm{"BENCH_LCM"};
 inline constexpr Channel<ddpgfd_msgs::bench_payload_t> kBenchDds{"BENCH_DDS"};

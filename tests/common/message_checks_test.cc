@@ -151,8 +151,8 @@ TEST(MessageList, FingerprintsNameTheirTypes) {
   EXPECT_EQ(TypeNameForFingerprint(0x1234), "");
   EXPECT_STREQ(FullTypeName<ddpgfd_msgs::transition_t>(), "ddpgfd_msgs.transition_t");
   EXPECT_EQ(TypeNameForFingerprint(ddpgfd_msgs::safety_control_t::getHash()), "ddpgfd_msgs.safety_control_t");
-  // The top-level types (those a channel carries): 16 since SAFETY_CONTROL.
-  EXPECT_EQ(std::tuple_size_v<AllMessageTypes>, 16u);
+  // The top-level types (those a channel carries): 18 since SCENE_STATE and SCENE_RESET.
+  EXPECT_EQ(std::tuple_size_v<AllMessageTypes>, 18u);
 }
 
 }  // namespace

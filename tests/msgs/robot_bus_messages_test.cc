@@ -7,6 +7,8 @@
 #include "lcmtypes/ddpgfd_msgs/robot_command_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/robot_state_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/safety_control_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/scene_reset_t.hpp"
+#include "lcmtypes/ddpgfd_msgs/scene_state_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/safety_status_t.hpp"
 #include "msgs/robot_bus_messages.h"
 
@@ -32,7 +34,8 @@ bool Decode(const std::vector<uint8_t>& bytes, T* m) {
 template <typename T>
 class RobotBusMessages : public ::testing::Test {};
 using Types = ::testing::Types<ddpgfd_msgs::agent_command_t, ddpgfd_msgs::robot_command_t, ddpgfd_msgs::robot_state_t,
-                               ddpgfd_msgs::safety_status_t, ddpgfd_msgs::safety_control_t>;
+                               ddpgfd_msgs::safety_status_t, ddpgfd_msgs::safety_control_t,
+                               ddpgfd_msgs::scene_state_t, ddpgfd_msgs::scene_reset_t>;
 TYPED_TEST_SUITE(RobotBusMessages, Types);
 
 TYPED_TEST(RobotBusMessages, SignedOverTheWireAndTamperingRefused) {

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# SAFETY_STATUS and ROBOT_STATE are readable in lcm-spy: the project's types
+# The robot bus's channels (ROBOT_STATE, ROBOT_COMMAND, AGENT_COMMAND,
+# SAFETY_STATUS, SCENE_STATE, SCENE_RESET) are readable in lcm-spy: the project's types
 # jar (what tools/lcm-spy puts on lcm-spy's class path) decodes, in Java,
 # messages the C++ side encoded, field for field. A stale jar (another
 # fingerprint) or a missing class fails here.
@@ -15,10 +16,14 @@ javac -nowarn -cp "/usr/share/java/lcm.jar:$jar" -d "$work" "$work/DecodeRobotMe
 out="$(java -cp "/usr/share/java/lcm.jar:$jar:$work" DecodeRobotMessages "$work")"
 echo "$out"
 expected="robot_state 1765000000123456 42 2 3.3161 -40.5
-safety_status 1765000000654321 3 2 123456 226.5 true"
+safety_status 1765000000654321 3 2 123456 226.5 true
+robot_command 1765000000000007 41 1 -0.25
+agent_command 1765000000000008 3 77 0.125
+scene_state 1765000000000009 2 5 0.675 1.0
+scene_reset 1765000000000010 6 123"
 if [[ "$out" != "$expected" ]]; then
   echo "FAIL: expected"; echo "$expected"; exit 1
 fi
 # And the wrapper finds that jar.
 grep -q 'ddpgfd_lcmtypes.jar' "$src/tools/lcm-spy"
-echo "OK: lcm-spy's types decode ROBOT_STATE and SAFETY_STATUS"
+echo "OK: lcm-spy's types decode every robot-bus type"

@@ -1,5 +1,5 @@
 # The robot tools of the ddpgfd command: an operator's clear of a gate fault,
 # the robot-bus key file, the scripted demonstrator as a robot actor, and a
 # joint jog through the gate.
-ddpgfd_add_library(robot_tools SOURCES gate_watch.cc operator_clear.cc robot_demo.cc robot_jog.cc
+ddpgfd_add_library(robot_tools SOURCES operator_clear.cc robot_demo.cc robot_jog.cc
                    DEPS ddpgfd::bus ddpgfd::msgs ddpgfd::sim)

@@ -5,7 +5,7 @@
 #include "common/time.h"
 #include "msgs/robot_bus_auth.h"
 #include "msgs/robot_bus_endpoint.h"
-#include "tools/robot/gate_watch.h"
+#include "msgs/robot_bus_watch.h"
 
 namespace ddpgfd::robot_tools {
 
@@ -14,7 +14,7 @@ using ddpgfd_msgs::safety_status_t;
 
 int ClearFault(bus::Bus& bus, const ClearOptions& o) {
   const msgs::Key operator_key = msgs::RoleKey(o.key_file, "operator");
-  GateWatch watch(bus, msgs::RoleKey(o.key_file, "safety"), msgs::RoleKey(o.key_file, "driver"));
+  msgs::RobotBusWatch watch(bus, msgs::LoadWatchKeys(o.key_file));
   const auto timeout = std::chrono::milliseconds(static_cast<int64_t>(o.timeout_s * 1000));
   const auto status = watch.WaitForStatus([](const safety_status_t&) { return true; }, timeout);
   if (!status) {

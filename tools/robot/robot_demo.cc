@@ -12,7 +12,7 @@
 #include "msgs/robot_bus_endpoint.h"
 #include "sim/insertion_demonstrator.h"
 #include "sim/insertion_env.h"
-#include "tools/robot/gate_watch.h"
+#include "msgs/robot_bus_watch.h"
 
 namespace ddpgfd::robot_tools {
 
@@ -22,7 +22,7 @@ using ddpgfd_msgs::safety_status_t;
 DemoResult RunRobotDemo(bus::Bus& bus, const DemoOptions& o) {
   if (!(o.rate_hz > 0 && o.rate_hz <= 100)) throw StartupError("--rate-hz: use (0, 100]");
   const msgs::Key actor_key = msgs::RoleKey(o.key_file, "actor");
-  GateWatch watch(bus, msgs::RoleKey(o.key_file, "safety"), msgs::RoleKey(o.key_file, "driver"));
+  msgs::RobotBusWatch watch(bus, msgs::LoadWatchKeys(o.key_file));
   const sim::InsertionTaskSpec& spec = sim::GetInsertionTask(o.task);
   sim::InsertionEnv env(spec);
   env.Reset(o.seed);

@@ -12,7 +12,7 @@
 #include "common/time.h"
 #include "msgs/robot_bus_auth.h"
 #include "msgs/robot_bus_endpoint.h"
-#include "tools/robot/gate_watch.h"
+#include "msgs/robot_bus_watch.h"
 
 namespace ddpgfd::robot_tools {
 
@@ -21,7 +21,7 @@ int64_t JogJoint(bus::Bus& bus, const JogOptions& o) {
   if (!std::isfinite(o.velocity)) throw StartupError("--velocity: a finite number");
   if (!(o.rate_hz > 0 && o.rate_hz <= 100)) throw StartupError("--rate-hz: use (0, 100]");
   const msgs::Key actor_key = msgs::RoleKey(o.key_file, "actor");
-  GateWatch watch(bus, msgs::RoleKey(o.key_file, "safety"), msgs::RoleKey(o.key_file, "driver"));
+  msgs::RobotBusWatch watch(bus, msgs::LoadWatchKeys(o.key_file));
   const auto gate = watch.WaitForStatus([](const ddpgfd_msgs::safety_status_t&) { return true; }, std::chrono::seconds(10));
   if (!gate) throw StartupError("robot-jog: no SAFETY_STATUS from a gate within 10 s");
   auto publisher = bus.MakePublisher(bus::kAgentCommand);

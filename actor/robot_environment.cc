@@ -1,0 +1,333 @@
+#include "actor/robot_environment.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "common/error.h"
+#include "common/seed.h"
+#include "common/time.h"
+#include "sim/inverse_kinematics.h"
+
+namespace ddpgfd::actor {
+
+using ddpgfd_msgs::agent_command_t;
+using ddpgfd_msgs::robot_state_t;
+using ddpgfd_msgs::safety_status_t;
+using ddpgfd_msgs::scene_reset_t;
+using ddpgfd_msgs::scene_state_t;
+using ArmQ = std::array<double, 7>;
+
+namespace {
+
+constexpr auto kHoldPeriod = std::chrono::milliseconds(100);   // zero commands while waiting (gate watchdog: 300 ms)
+constexpr auto kResetPeriod = std::chrono::milliseconds(20);   // the reset P-controller's rate
+constexpr auto kSceneRequestEvery = std::chrono::milliseconds(500);
+constexpr double kLiftStep = 0.01;                              // m between lift waypoints
+constexpr double kRestSpeed = 0.02;                             // rad/s: "at rest"
+
+double MaxAbsDiff(const ArmQ& a, const double* b) {
+  double m = 0;
+  for (size_t j = 0; j < 7; ++j) m = std::max(m, std::abs(a[j] - b[j]));
+  return m;
+}
+double MaxAbs(const double* v) {
+  double m = 0;
+  for (size_t j = 0; j < 7; ++j) m = std::max(m, std::abs(v[j]));
+  return m;
+}
+
+}  // namespace
+
+void RobotEnvironmentConfig::Validate() const {
+  if (key_file.empty()) throw StartupError("robot.key_file: the robot bus's key file is needed (`ddpgfd safety keys --out F`)");
+  if (scene != "twin" && scene != "operator") throw StartupError("robot.scene: use twin | operator");
+  auto positive = [](double v, double max, const char* key) {
+    if (!(v > 0.0 && v <= max)) throw StartupError(std::string(key) + ": use (0, " + std::to_string(max) + "]");
+  };
+  positive(reset_speed, 2.0, "robot.reset_speed");
+  positive(reset_gain, 50.0, "robot.reset_gain");
+  positive(reset_tolerance, 0.2, "robot.reset_tolerance");
+  positive(lift_height, 0.3, "robot.lift_height");
+  positive(reset_timeout_s, 600.0, "robot.reset_timeout_s");
+  positive(scene_timeout_s, 600.0, "robot.scene_timeout_s");
+  positive(start_timeout_s, 3600.0, "robot.start_timeout_s");
+  positive(max_state_age_s, 1.0, "robot.max_state_age_s");
+}
+
+void RegisterRobotEnvironmentConfig(ConfigRegistry& r, RobotEnvironmentConfig& c) {
+  r.Add("robot.key_file", &c.key_file, "robot bus key file (env=robot)");
+  r.Add("robot.scene", &c.scene, "who answers scene resets: twin | operator");
+  r.Add("robot.reset_speed", &c.reset_speed, "largest joint speed of the reset motion, rad/s");
+  r.Add("robot.reset_gain", &c.reset_gain, "gain of the reset's joint P-controller, 1/s");
+  r.Add("robot.reset_tolerance", &c.reset_tolerance, "a reset waypoint is reached within this, rad");
+  r.Add("robot.lift_height", &c.lift_height, "the plug is lifted this far before the arm goes back, m");
+  r.Add("robot.reset_timeout_s", &c.reset_timeout_s, "a reset motion taking longer is given up");
+  r.Add("robot.scene_timeout_s", &c.scene_timeout_s, "twin: a scene reset unanswered this long is logged and asked again");
+  r.Add("robot.start_timeout_s", &c.start_timeout_s, "seconds to wait for the gate and the driver at start");
+  r.Add("robot.max_state_age_s", &c.max_state_age_s, "an older ROBOT_STATE when acting aborts the episode");
+}
+
+RobotEnvironment::RobotEnvironment(bus::Bus& bus, const std::string& task, int32_t actor_id,
+                                   RobotEnvironmentConfig config)
+    : bus_(bus),
+      config_((config.Validate(), std::move(config))),
+      actor_id_(actor_id),
+      env_(sim::GetInsertionTask(task)),
+      scratch_(mj_makeData(env_.model())),
+      watch_(bus, msgs::LoadWatchKeys(config_.key_file)),
+      command_pub_(bus.MakePublisher(bus::kAgentCommand)),
+      reset_pub_(bus.MakePublisher(bus::kSceneReset)),
+      command_sender_(bus::kAgentCommand.name, msgs::RoleKey(config_.key_file, "actor"), actor_id, NowUtime()),
+      reset_sender_(bus::kSceneReset.name, msgs::RoleKey(config_.key_file, "actor"), actor_id, command_sender_.session_id()) {
+  for (const auto& site : env_.spec().tips) tips_.push_back(mj_name2id(env_.model(), mjOBJ_SITE, site.c_str()));
+  env_.Reset(0);
+  const auto timeout = std::chrono::milliseconds(std::llround(config_.start_timeout_s * 1000));
+  if (!watch_.WaitForStatus([](const safety_status_t&) { return true; }, timeout)) {
+    throw StartupError("robot: no SAFETY_STATUS from a safety gate in " + std::to_string(config_.start_timeout_s) +
+                       " s (is ddpgfd-safety running, with the same robot.key_file and bus.lcm_robot_url?)");
+  }
+  if (!watch_.WaitForState(0, timeout)) {
+    throw StartupError("robot: no ROBOT_STATE from a driver in " + std::to_string(config_.start_timeout_s) + " s");
+  }
+  spdlog::info("robot actor {}: task {}, scene from {}, gate session {}", actor_id_, task, config_.scene,
+               watch_.status()->session_id);
+}
+
+RobotEnvironment::~RobotEnvironment() {
+  // The gate brings a silent agent's arm to rest anyway; this says so at once.
+  if (gate_session_ != 0) Hold();
+}
+
+void RobotEnvironment::Send(const ArmQ& qd) {
+  agent_command_t c{};
+  c.gate_session_id = gate_session_;
+  c.policy_version = policy_version_;
+  for (size_t j = 0; j < 7; ++j) c.qd[j] = std::isfinite(qd[j]) ? qd[j] : 0.0;
+  command_sender_.Stamp(c, NowUtime());
+  command_pub_.PublishBestEffort(c);
+  ++commands_sent_;
+}
+
+std::optional<robot_state_t> RobotEnvironment::FreshState() const {
+  auto state = watch_.state();
+  if (!state) return std::nullopt;
+  const double age_s = static_cast<double>(NowUtime() - state->utime) * 1e-6;
+  if (age_s > config_.max_state_age_s) return std::nullopt;
+  return state;
+}
+
+std::string RobotEnvironment::GateProblem() const {
+  const auto status = watch_.status();
+  if (!status) return "no gate";
+  if (status->session_id != gate_session_) return "the gate restarted (session " + std::to_string(status->session_id) + ")";
+  if (status->state == safety_status_t::STATE_FAULT) return "the gate faulted (fault " + std::to_string(status->fault_code) + ")";
+  return "";
+}
+
+bool RobotEnvironment::WaitForGate() {
+  auto last_log = Clock::now() - std::chrono::hours(1);
+  while (!interrupted()) {
+    const auto status = watch_.status();
+    const bool fault = !status || status->state == safety_status_t::STATE_FAULT;
+    if (status && !fault && FreshState()) {
+      if (status->session_id != gate_session_) {
+        if (gate_session_ != 0) spdlog::warn("robot: a new gate session {}", status->session_id);
+        gate_session_ = status->session_id;
+      }
+      return true;
+    }
+    if (Clock::now() - last_log > std::chrono::seconds(10)) {
+      last_log = Clock::now();
+      spdlog::warn("robot: waiting for {} (an operator clears a fault: `ddpgfd safety clear --key-file {}`)",
+                   !status ? "SAFETY_STATUS" : fault ? "the gate to leave FAULT (" + std::to_string(status->fault_code) + ")"
+                                                     : "a fresh ROBOT_STATE",
+                   config_.key_file);
+    }
+    std::this_thread::sleep_for(kHoldPeriod);
+  }
+  return false;
+}
+
+std::vector<ArmQ> RobotEnvironment::LiftWaypoints(const robot_state_t& state) {
+  // Straight up from where the tips are, in kLiftStep steps: each waypoint
+  // by inverse kinematics from the previous one, so a plug in its socket
+  // comes out along the socket's axis instead of a joint-space chord.
+  const mjModel* m = env_.model();
+  mjData* d = scratch_.get();
+  ArmQ q{};
+  std::copy(std::begin(state.q), std::end(state.q), q.begin());
+  for (int j = 0; j < 7; ++j) d->qpos[m->jnt_qposadr[j]] = q[static_cast<size_t>(j)];
+  sim::SetPassiveJointsToRest(m, d, 7);
+  mj_kinematics(m, d);
+  std::vector<sim::SiteTarget> start;
+  for (int site : tips_) {
+    sim::SiteTarget t;
+    t.site = site;
+    for (int i = 0; i < 3; ++i) t.pos[static_cast<size_t>(i)] = d->site_xpos[3 * site + i];
+    start.push_back(t);
+  }
+  std::vector<ArmQ> waypoints;
+  const int n = static_cast<int>(std::ceil(config_.lift_height / kLiftStep));
+  for (int k = 1; k <= n; ++k) {
+    auto targets = start;
+    for (auto& t : targets) t.pos[2] += config_.lift_height * k / n;
+    const sim::IkResult ik = sim::SolveIk(m, d, q, targets, q);
+    if (!ik.converged) break;  // as high as it goes
+    q = ik.q;
+    waypoints.push_back(q);
+  }
+  return waypoints;
+}
+
+bool RobotEnvironment::DriveThrough(const std::vector<ArmQ>& waypoints) {
+  const auto deadline = Clock::now() + std::chrono::milliseconds(std::llround(config_.reset_timeout_s * 1000));
+  auto next = Clock::now();
+  for (size_t w = 0; w < waypoints.size(); ++w) {
+    const bool last = w + 1 == waypoints.size();
+    while (true) {
+      if (interrupted() || !GateProblem().empty()) return false;
+      if (Clock::now() > deadline) {
+        spdlog::warn("robot: the reset motion took more than {} s; going on from here", config_.reset_timeout_s);
+        Hold();
+        return false;
+      }
+      const auto state = FreshState();
+      if (!state) return false;
+      const double error = MaxAbsDiff(waypoints[w], state->q);
+      // Intermediate waypoints are passed through; the last one is reached at rest.
+      if (error < config_.reset_tolerance * (last ? 1.0 : 3.0) && (!last || MaxAbs(state->qd) < kRestSpeed)) break;
+      ArmQ qd{};
+      for (size_t j = 0; j < 7; ++j) {
+        qd[j] = std::clamp(config_.reset_gain * (waypoints[w][j] - state->q[j]), -config_.reset_speed, config_.reset_speed);
+      }
+      Send(qd);
+      next += kResetPeriod;
+      std::this_thread::sleep_until(next);
+    }
+  }
+  Hold();
+  return true;
+}
+
+bool RobotEnvironment::ResetScene(uint64_t seed) {
+  ++reset_id_;
+  ++scene_resets_;
+  const int64_t id = reset_id_, session = reset_sender_.session_id();
+  auto answered = [&](const scene_state_t& s) { return s.reset_id == id && s.requester_session_id == session; };
+  const bool operator_scene = config_.scene == "operator";
+  if (operator_scene) {
+    spdlog::warn("robot: scene reset #{} -- place the socket for the next episode, then answer with `ddpgfd scene` "
+                 "(it prompts for the pose)", id);
+  }
+  auto asked = Clock::now() - kSceneRequestEvery, since = Clock::now();
+  while (!interrupted()) {
+    if (watch_.WaitForScene(answered, kHoldPeriod)) return true;
+    Hold();
+    if (Clock::now() - asked >= kSceneRequestEvery) {
+      scene_reset_t r{};
+      r.reset_id = id;
+      r.seed = static_cast<int64_t>(seed >> 1);  // int64 on the wire, non-negative
+      reset_sender_.Stamp(r, NowUtime());
+      reset_pub_.PublishBestEffort(r);
+      asked = Clock::now();
+    }
+    const double waited = std::chrono::duration<double>(Clock::now() - since).count();
+    if (!operator_scene && waited > config_.scene_timeout_s) {
+      spdlog::warn("robot: scene reset #{} unanswered for {:.0f} s (is the driver a twin? else set robot.scene=operator)",
+                   id, waited);
+      since = Clock::now();
+    }
+  }
+  return false;
+}
+
+std::vector<float> RobotEnvironment::Observe(const robot_state_t& state) {
+  sim::InsertionEnv::MeasuredArm arm;
+  for (size_t j = 0; j < 7; ++j) {
+    arm.q[j] = state.q[j];
+    arm.qd[j] = state.qd[j];
+    arm.tau[j] = state.tau[j];
+  }
+  env_.SetMeasuredArm(arm);
+  return env_.Observe();
+}
+
+std::vector<float> RobotEnvironment::Reset(uint64_t seed) {
+  steps_ = 0;
+  // The start pose: the task's home pose plus its joint noise, as sim/ draws it.
+  std::mt19937_64 rng(DeriveSeed(seed, "robot-start-pose"));
+  std::normal_distribution<double> noise(0.0, env_.spec().home_noise);
+  ArmQ start{};
+  for (size_t j = 0; j < 7; ++j) start[j] = env_.spec().home_q[j] + noise(rng);
+  while (!interrupted()) {
+    if (!WaitForGate()) break;
+    const auto state = FreshState();
+    if (!state) continue;
+    auto waypoints = LiftWaypoints(*state);
+    waypoints.push_back(start);
+    if (!DriveThrough(waypoints)) continue;  // a fault, a stale state or a timeout: from the top
+    if (!ResetScene(DeriveSeed(seed, "robot-scene"))) break;
+    const auto scene = watch_.scene();
+    sim::InsertionEnv::SocketPose pose;
+    std::copy(std::begin(scene->socket_pos), std::end(scene->socket_pos), pose.pos.begin());
+    std::copy(std::begin(scene->socket_quat), std::end(scene->socket_quat), pose.quat.begin());
+    env_.SetSocketPose(pose);
+    const auto now = FreshState();
+    if (!now || !GateProblem().empty()) continue;
+    next_tick_ = Clock::now();
+    return Observe(*now);
+  }
+  // Interrupted: an observation of whatever is known (the caller stops).
+  const auto state = watch_.state();
+  return state ? Observe(*state) : env_.Observe();
+}
+
+sim::StepResult RobotEnvironment::Step(const std::vector<float>& action) {
+  sim::StepResult result;
+  auto abort = [&](const std::string& why) {
+    Hold();
+    ++aborted_;
+    spdlog::warn("robot: episode aborted at step {}: {}", steps_, why);
+    result.aborted = result.truncated = true;
+    const auto state = watch_.state();
+    result.obs = state ? Observe(*state) : env_.Observe();
+    return result;
+  };
+  if (interrupted()) return abort("stopping");
+  if (const std::string problem = GateProblem(); !problem.empty()) return abort(problem);
+  ArmQ qd{};
+  for (size_t j = 0; j < 7; ++j) {
+    const float a = j < action.size() && std::isfinite(action[j]) ? std::clamp(action[j], -1.0f, 1.0f) : 0.0f;
+    qd[j] = sim::InsertionEnv::kActionScale * a;
+  }
+  Send(qd);
+  // One control period on absolute deadlines; a period missed entirely (a
+  // stall) is not made up with a burst of short steps.
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sim::InsertionEnv::kControlPeriod));
+  next_tick_ += period;
+  if (next_tick_ < Clock::now()) next_tick_ = Clock::now() + period;
+  // Half-way, the same command again: the gate's agent watchdog sees a live agent.
+  std::this_thread::sleep_until(next_tick_ - period / 2);
+  if (interrupted()) return abort("stopping");
+  Send(qd);
+  std::this_thread::sleep_until(next_tick_);
+  const auto state = FreshState();
+  if (!state) return abort("ROBOT_STATE is stale or missing");
+  if (const std::string problem = GateProblem(); !problem.empty()) return abort(problem);
+  ++steps_;
+  result.obs = Observe(*state);
+  const sim::InsertionEnv::Rewards r = env_.ComputeRewards();
+  result.sparse_reward = static_cast<float>(r.sparse);
+  result.shaped_reward = static_cast<float>(r.shaped);
+  result.success = r.success;
+  result.terminated = r.success;
+  result.truncated = !r.success && steps_ >= max_steps();
+  if (result.terminated || result.truncated) Hold();
+  return result;
+}
+
+}  // namespace ddpgfd::actor
