@@ -62,6 +62,7 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
   r.Add("n_step", &c.n_step, "n of the n-step return");
   r.Add("gamma", &c.gamma, "discount of the n-step return");
   r.Add("initial_weights", &c.initial_weights, "act with untrained weights until the learner's arrive");
+  r.Add("policy", &c.policy_file, "act with this policy file (policy.nn of ddpgfd train) until the learner's weights arrive");
   r.Add("hidden", &c.hidden, "hidden layer widths of the initial weights");
   r.Add("max_unacked", &c.max_unacked, "unacknowledged batches before a sim actor waits");
   r.Add("never_wait", &c.never_wait, "robot actor: never wait for the replay server or its rate limiter");
@@ -77,7 +78,13 @@ ActorService::ActorService(bus::Bus& bus, ActorServiceConfig config)
       batch_pub_(bus.MakePublisher(bus::kTransitions)),
       report_pub_(bus.MakePublisher(bus::kEpisodeReport)),
       stats_pub_(bus.MakePublisher(bus::kActorStats)) {
-  if (config_.initial_weights) {
+  if (!config_.policy_file.empty()) {
+    auto p = std::make_shared<core::Policy>(core::LoadPolicyFile(config_.policy_file, env_->obs_dim(), env_->act_dim()));
+    p->version = -1;  // as initial weights: the learner's first version replaces it
+    spdlog::info("acting with {} until newer weights arrive", config_.policy_file);
+    MutexLock lock(mutex_);
+    policy_ = std::move(p);
+  } else if (config_.initial_weights) {
     nn::MlpSpec spec;
     spec.sizes.push_back(env_->obs_dim());
     spec.sizes.insert(spec.sizes.end(), config_.hidden.begin(), config_.hidden.end());

@@ -31,6 +31,7 @@ struct ActorServiceConfig {
   int32_t n_step = 10;
   double gamma = 0.97;
   bool initial_weights = false;   // act before any weights arrive, with untrained ones
+  std::string policy_file;        // act with this policy file (`ddpgfd train`'s policy.nn) until newer weights arrive
   std::vector<int32_t> hidden{64, 64};  // their shape (initial_weights)
   int32_t max_unacked = 8;        // batches in flight before a sim actor waits
   bool never_wait = false;        // robot actor: never waits for the replay (and the rate limiter)

@@ -191,7 +191,12 @@ bool RobotEnvironment::DriveThrough(const std::vector<ArmQ>& waypoints) {
     while (true) {
       if (interrupted() || !GateProblem().empty()) return false;
       if (Clock::now() > deadline) {
-        spdlog::warn("robot: the reset motion took more than {} s; going on from here", config_.reset_timeout_s);
+        const auto status = watch_.status();
+        spdlog::warn("robot: the reset motion took more than {} s (waypoint {} of {}); trying again. The gate is in "
+                     "state {}, has accepted {} commands and refused {} from a source it does not allow "
+                     "(safety.actor_ids must hold this actor's id, {})",
+                     config_.reset_timeout_s, w + 1, waypoints.size(), status ? status->state : -1,
+                     status ? status->commands_accepted : 0, status ? status->rejected_source : 0, actor_id_);
         Hold();
         return false;
       }

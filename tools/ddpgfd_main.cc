@@ -3,7 +3,8 @@
 // `ddpgfd demos ...` records demonstrations into a log; `ddpgfd normalizer`
 // writes a task's observation normaliser for ddpgfd-learner; `ddpgfd safety
 // keys|clear` makes the robot bus's key file and clears a gate fault;
-// `ddpgfd robot-demo` drives the arm through the gate with the demonstrator.
+// `ddpgfd robot-demo` drives the arm through the gate with the demonstrator;
+// `ddpgfd scene` publishes a real cell's socket pose and answers scene resets.
 #include <spdlog/spdlog.h>
 
 #include <unistd.h>
@@ -18,9 +19,12 @@
 #include "msgs/demo_log.h"
 #include "msgs/robot_bus_auth.h"
 #include "tools/demos/demo_recorder.h"
+#include "tools/demos/robot_log_demos.h"
 #include "tools/robot/operator_clear.h"
 #include "tools/robot/robot_demo.h"
+#include "tools/robot/robot_demos.h"
 #include "tools/robot/robot_jog.h"
+#include "tools/robot/scene_tool.h"
 #include "tools/train/distributed_trainer.h"
 #include "tools/train/in_process_trainer.h"
 #include "tools/train/task_normalizer.h"
@@ -49,7 +53,9 @@ int main(int argc, char** argv) {
   bool no_evaluator = false;
   train_cmd->add_flag("--no-evaluator", no_evaluator, "--distributed: no evaluator process (no curve)");
   train_cmd->add_flag("--mirror", distributed.mirror, "--distributed: also run ddpgfd-mirror (DDS streams onto LCM for lcm-spy)");
-  CLI::App* demos_cmd = app.add_subcommand("demos", "record scripted demonstrations into an LCM log");
+  CLI::App* demos_cmd = app.add_subcommand(
+      "demos", "record demonstrations into an LCM log: the scripted demonstrator in simulation (default), on the arm "
+               "through the safety gate (--robot), or converted from a recorded robot log (--from-log)");
   std::string demo_task = "peg", demo_out;
   int demo_count = 100;
   int64_t demo_seed = 1;
@@ -61,6 +67,30 @@ int main(int argc, char** argv) {
   demos_cmd->add_option("--out", demo_out, "the log to write (LCM event log)")->required();
   demos_cmd->add_option("--n-step", demo_n_step, "n of the stored n-step fields (train rebuilds them with its own)")->capture_default_str()->check(CLI::Range(1, 1000));
   demos_cmd->add_option("--gamma", demo_gamma, "discount of the stored n-step fields")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  std::string demo_from_log;
+  bool demo_on_robot = false;
+  robot_tools::RobotDemoOptions robot_demos;
+  auto* from_log_opt = demos_cmd->add_option(
+      "--from-log", demo_from_log,
+      "convert an LCM log holding ROBOT_STATE and SCENE_STATE (lcm-logger of the robot bus: an arm moved by hand, "
+      "teleoperated or scripted) into demonstrations, one per scene, with the joint P-controller");
+  auto* robot_opt = demos_cmd->add_flag("--robot", demo_on_robot,
+                                        "record on the arm: the scripted demonstrator drives it through ddpgfd-safety");
+  from_log_opt->excludes(robot_opt);
+  demos_cmd->add_option("--key-file", robot_demos.robot.key_file, "--robot: robot-bus key file");
+  demos_cmd->add_option("--actor-id", robot_demos.actor_id, "--robot: this actor's source id (safety.actor_ids)")->capture_default_str();
+  demos_cmd->add_option("--scene", robot_demos.robot.scene, "--robot: who answers scene resets: twin | operator")->capture_default_str();
+  CLI::App* scene_cmd = app.add_subcommand(
+      "scene", "a real cell's calibration tool: publish the socket pose on SCENE_STATE and answer robot actors' "
+               "scene resets (asking the operator)");
+  robot_tools::SceneToolOptions scene;
+  std::vector<double> scene_pose;
+  scene_cmd->add_option("--socket-pose", scene_pose, "the socket: x y z (m, base frame) qw qx qy qz")->required()->expected(7);
+  scene_cmd->add_option("--key-file", scene.key_file, "robot-bus key file (operator and actor keys)")->required();
+  scene_cmd->add_option("--operator-id", scene.operator_id, "this tool's source id")->capture_default_str();
+  scene_cmd->add_option("--rate-hz", scene.rate_hz, "SCENE_STATE rate")->capture_default_str()->check(CLI::Range(0.1, 100.0));
+  scene_cmd->add_flag("--accept-resets", scene.accept_resets, "answer reset requests at once, the pose unchanged (a fixed socket)");
+  scene_cmd->add_option("--seconds", scene.seconds, "stop after (0: on SIGINT/SIGTERM)")->capture_default_str()->check(CLI::NonNegativeNumber);
   CLI::App* normalizer_cmd = app.add_subcommand(
       "normalizer", "write a task's observation normaliser (20 random-action episodes) for ddpgfd-learner --normalizer");
   std::string normalizer_task = "peg", normalizer_out;
@@ -98,7 +128,7 @@ int main(int argc, char** argv) {
   jog_cmd->add_option("--flip-s", jog.flip_s, "reverse every this many seconds (0: never)")->capture_default_str()->check(CLI::NonNegativeNumber);
   jog_cmd->add_option("--rate-hz", jog.rate_hz, "command rate")->capture_default_str()->check(CLI::Range(0.1, 100.0));
   jog_cmd->add_option("--seconds", jog.seconds, "stop after (0: on SIGINT/SIGTERM)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  for (CLI::App* cmd : {clear_cmd, demo_cmd, jog_cmd}) {
+  for (CLI::App* cmd : {clear_cmd, demo_cmd, jog_cmd, scene_cmd, demos_cmd}) {
     cmd->add_option("--lcm-robot-url", robot_bus.lcm_robot_url, "LCM URL of the robot bus")->capture_default_str();
   }
   if (auto code = ParseCommandLine(app, registry, argc, argv, train_cmd)) return *code;
@@ -136,6 +166,17 @@ int main(int argc, char** argv) {
       return r.success ? 0 : 1;
     });
   }
+  if (scene_cmd->parsed()) {
+    return ExitCodeOf([&] {
+      SetupLogging("ddpgfd", "info");
+      BlockTerminationSignals();
+      std::copy(scene_pose.begin(), scene_pose.end(), scene.pose.begin());
+      bus::Bus bus(robot_bus);
+      const int64_t resets = robot_tools::RunSceneTool(bus, scene);
+      std::printf("scene: stopped after answering %ld reset(s)\n", static_cast<long>(resets));
+      return 0;
+    });
+  }
   if (normalizer_cmd->parsed()) {
     return ExitCodeOf([&] {
       SetupLogging("ddpgfd", "info");
@@ -147,12 +188,34 @@ int main(int argc, char** argv) {
   if (demos_cmd->parsed()) {
     return ExitCodeOf([&] {
       SetupLogging("ddpgfd", "info");
-      const auto set = demos::RecordDemos(demo_task, demo_count, static_cast<uint64_t>(demo_seed));
+      core::DemoSet set;
+      std::string how = "scripted";
+      if (!demo_from_log.empty()) {
+        demos::RobotLogSummary summary;
+        set = demos::DemosFromRobotLog(demo_from_log, demo_task, &summary);
+        std::printf("%s: %ld ROBOT_STATE and %ld SCENE_STATE events (%ld others); %d scene(s): %d demonstration(s), "
+                    "%d without motion, %d without success; %ld action components clipped\n",
+                    demo_from_log.c_str(), static_cast<long>(summary.robot_states), static_cast<long>(summary.scene_states),
+                    static_cast<long>(summary.other_events), summary.segments, summary.successes, summary.without_motion,
+                    summary.without_success, static_cast<long>(summary.clipped_actions));
+        how = "converted";
+      } else if (demo_on_robot) {
+        // SIGINT ends the process (the gate then brings the silent agent's arm to rest).
+        if (robot_demos.robot.key_file.empty()) throw StartupError("--robot: --key-file is required");
+        robot_demos.task = demo_task;
+        robot_demos.count = demo_count;
+        robot_demos.seed = static_cast<uint64_t>(demo_seed);
+        bus::Bus bus(robot_bus);
+        set = robot_tools::RecordRobotDemos(bus, robot_demos);
+        how = "robot";
+      } else {
+        set = demos::RecordDemos(demo_task, demo_count, static_cast<uint64_t>(demo_seed));
+      }
       msgs::WriteDemoLog(demo_out, set, demo_n_step, demo_gamma);
       int64_t steps = 0;
       for (const auto& e : set.episodes) steps += static_cast<int64_t>(e.steps.size());
-      std::printf("wrote %d %s demonstrations (%d attempts, %.1f steps on average) to %s\n",
-                  static_cast<int>(set.episodes.size()), demo_task.c_str(), set.attempts,
+      std::printf("wrote %d %s %s demonstrations (%d attempts, %.1f steps on average) to %s\n",
+                  static_cast<int>(set.episodes.size()), how.c_str(), set.task.c_str(), set.attempts,
                   static_cast<double>(steps) / static_cast<double>(set.episodes.size()), demo_out.c_str());
       return 0;
     });

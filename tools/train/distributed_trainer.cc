@@ -271,21 +271,8 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   if (!failure.empty()) throw StartupError("--distributed: " + failure + " (see " + logs + ")");
 
   // Final evaluation of the learner's policy, as the in-process trainer does.
-  std::vector<nn::LoadedNetwork> loaded;
-  try {
-    loaded = nn::LoadNetworks(c.out + "/policy.nn");
-  } catch (const std::exception& e) {
-    throw StartupError(std::string("--distributed: the learner left no policy (") + e.what() + "); see " + logs);
-  }
-  core::Policy policy;
-  for (const auto& n : loaded) {
-    if (n.name == "normalizer") {
-      auto normalizer = core::ObservationNormalizer::FromNetwork(n.network);
-      if (!normalizer.ok()) throw StartupError("--distributed: policy.nn: " + normalizer.status().message());
-      policy.normalizer = std::move(normalizer).value();
-    }
-    if (n.name == "actor") policy.actor = n.network;
-  }
+  if (!fs::exists(c.out + "/policy.nn")) throw StartupError("--distributed: the learner left no policy; see " + logs);
+  const core::Policy policy = core::LoadPolicyFile(c.out + "/policy.nn", env->obs_dim(), env->act_dim());
   nn::MlpWorkspace ws;
   const ActFn act = [&](const std::vector<float>& obs, std::vector<float>& action) { policy.Act(obs, action, ws); };
   auto eval_env = sim::MakeEnvironment(c.task);

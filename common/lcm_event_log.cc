@@ -1,0 +1,64 @@
+#include "common/lcm_event_log.h"
+
+#include <cerrno>
+#include <system_error>
+
+#include "common/error.h"
+
+namespace ddpgfd {
+
+namespace {
+
+uint64_t BigEndian(const uint8_t* p, int bytes) {
+  uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+}  // namespace
+
+LcmEventLogReader::LcmEventLogReader(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "rb");
+  if (file_ == nullptr) throw StartupError("cannot open " + path + ": " + std::generic_category().message(errno));
+  if (std::fseek(file_, 0, SEEK_END) != 0 || (size_ = std::ftell(file_)) < 0 || std::fseek(file_, 0, SEEK_SET) != 0) {
+    std::fclose(file_);
+    throw StartupError("cannot read " + path + " (not a regular file?)");
+  }
+}
+
+LcmEventLogReader::~LcmEventLogReader() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+LcmEventLogReader::Result LcmEventLogReader::Next(Event* event) {
+  if (done_) return last_;
+  auto finish = [&](Result r) {
+    done_ = true;
+    last_ = r;
+    return r;
+  };
+  const int64_t left = size_ - offset_;
+  if (left == 0) return finish(Result::kEnd);
+  if (left < kHeaderBytes) return finish(Result::kTruncated);
+  uint8_t header[kHeaderBytes];
+  if (std::fread(header, 1, sizeof(header), file_) != sizeof(header)) return finish(Result::kTruncated);
+  if (BigEndian(header, 4) != kSync) return finish(Result::kCorrupt);
+  const auto channel_len = static_cast<int64_t>(static_cast<int32_t>(BigEndian(header + 20, 4)));
+  const auto data_len = static_cast<int64_t>(static_cast<int32_t>(BigEndian(header + 24, 4)));
+  if (channel_len <= 0 || channel_len > kMaxChannelBytes || data_len < 0) return finish(Result::kCorrupt);
+  // Checked against the file before a byte is allocated.
+  if (kHeaderBytes + channel_len + data_len > left) return finish(Result::kTruncated);
+  event->number = static_cast<int64_t>(BigEndian(header + 4, 8));
+  event->utime = static_cast<int64_t>(BigEndian(header + 12, 8));
+  event->offset = offset_;
+  event->channel.resize(static_cast<size_t>(channel_len));
+  event->data.resize(static_cast<size_t>(data_len));
+  if (std::fread(event->channel.data(), 1, event->channel.size(), file_) != event->channel.size() ||
+      std::fread(event->data.data(), 1, event->data.size(), file_) != event->data.size()) {
+    return finish(Result::kTruncated);
+  }
+  offset_ += kHeaderBytes + channel_len + data_len;
+  return Result::kEvent;
+}
+
+}  // namespace ddpgfd
