@@ -46,6 +46,7 @@ void ActorServiceConfig::Validate() const {
   if (eval_episodes < 1) throw StartupError("eval_episodes: must be >= 1");
   if (!(resend_after_s > 0.0)) throw StartupError("resend_after_s: must be > 0");
   if (max_env_steps < 0) throw StartupError("max_env_steps: must be >= 0");
+  if (max_episodes < 0) throw StartupError("max_episodes: must be >= 0");
   if (!(stats_every_s > 0.0)) throw StartupError("stats_every_s: must be > 0");
 }
 
@@ -68,6 +69,7 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
   r.Add("never_wait", &c.never_wait, "robot actor: never wait for the replay server or its rate limiter");
   r.Add("resend_after_s", &c.resend_after_s, "resend unacknowledged batches after this long without an ack");
   r.Add("max_env_steps", &c.max_env_steps, "stop after this many environment steps (0: until stopped)");
+  r.Add("max_episodes", &c.max_episodes, "stop after this many finished episodes (0: until stopped)");
   r.Add("stats_every_s", &c.stats_every_s, "seconds between ACTOR_STATS messages");
 }
 
@@ -235,6 +237,8 @@ void ActorService::Run() {
   int64_t eval_version = -3;
   int eval_done = 0;
   while (true) {
+    if (config_.max_env_steps > 0 && env_steps_ >= config_.max_env_steps) break;
+    if (config_.max_episodes > 0 && episodes_ >= config_.max_episodes) break;
     {
       MutexLock lock(mutex_);
       if (config_.eval) {
@@ -258,7 +262,6 @@ void ActorService::Run() {
       }
       if (stop_) break;
     }
-    if (config_.max_env_steps > 0 && env_steps_ >= config_.max_env_steps) break;
     const auto start = std::chrono::steady_clock::now();
     core::Episode episode;
     std::shared_ptr<const core::Policy> policy;
@@ -305,6 +308,7 @@ void ActorService::Run() {
     }
     episode.final_obs = obs;
     const int64_t episode_id = episodes_++;
+    successes_ += report.success ? 1 : 0;
     if (!config_.eval) {
       SendBatch(msgs::EpisodeToBatch(episode, config_.n_step, static_cast<float>(config_.gamma), false, policy->version,
                                config_.actor_id, episode_id));

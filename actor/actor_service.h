@@ -39,6 +39,7 @@ struct ActorServiceConfig {
   // itself (another server_id in its acks), and after this long without any ack.
   double resend_after_s = 10.0;
   int64_t max_env_steps = 0;      // stop after this many steps (0: until stopped)
+  int64_t max_episodes = 0;       // stop after this many (finished, not aborted) episodes (0: until stopped)
   double stats_every_s = 1.0;
 
   void Validate() const;  // throws StartupError naming the field
@@ -66,6 +67,8 @@ class ActorService {
   int64_t env_steps() const { return env_steps_.load(); }
   int64_t batches_sent() const { return next_seq_; }
   int64_t aborted_episodes() const { return aborted_episodes_; }
+  int64_t episodes() const { return episodes_; }
+  int64_t successes() const { return successes_; }
   int64_t policy_version() const EXCLUDES(mutex_);
 
  private:
@@ -94,7 +97,8 @@ class ActorService {
 
   std::atomic<int64_t> env_steps_{0};
   int64_t episodes_ = 0;
-  int64_t aborted_episodes_ = 0;  // not data (robot: a gate fault or restart, stale state)
+  int64_t aborted_episodes_ = 0;
+  int64_t successes_ = 0;  // not data (robot: a gate fault or restart, stale state)
   int64_t next_seq_ = 0;
   int64_t transitions_sent_ = 0;
   bus::Publisher<ddpgfd_msgs::transition_batch_t> batch_pub_;

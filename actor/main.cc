@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
     bus::Bus bus(bus_config);
     actor::ActorService service(bus, config);
     RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
-    spdlog::info("stopped after {} env steps, {} batches, {} aborted episodes, weights version {}",
-                 service.env_steps(), service.batches_sent(), service.aborted_episodes(), service.policy_version());
+    spdlog::info("stopped after {} env steps, {} episodes ({} successes), {} aborted episodes, {} batches, weights "
+                 "version {}", service.env_steps(), service.episodes(), service.successes(), service.aborted_episodes(),
+                 service.batches_sent(), service.policy_version());
   });
 }
