@@ -44,6 +44,7 @@ void ActorServiceConfig::Validate() const {
   nn::CheckLayerWidths(hidden, "hidden");
   if (max_unacked < 1) throw StartupError("max_unacked: must be >= 1");
   if (eval_episodes < 1) throw StartupError("eval_episodes: must be >= 1");
+  if (eval_every_episodes < 0) throw StartupError("eval_every_episodes: must be >= 0");
   if (!(resend_after_s > 0.0)) throw StartupError("resend_after_s: must be > 0");
   if (max_env_steps < 0) throw StartupError("max_env_steps: must be >= 0");
   if (max_episodes < 0) throw StartupError("max_episodes: must be >= 0");
@@ -60,6 +61,8 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
   r.Add("noise", &c.noise, "std of the Gaussian action noise");
   r.Add("eval", &c.eval, "evaluator: no noise, inserts nothing, reports episodes");
   r.Add("eval_episodes", &c.eval_episodes, "evaluator: episodes per weights version (then it waits for a newer one)");
+  r.Add("eval_every_episodes", &c.eval_every_episodes,
+        "training actor: every k-th episode without noise, reported as an evaluation (still sent; 0: never)");
   r.Add("n_step", &c.n_step, "n of the n-step return");
   r.Add("gamma", &c.gamma, "discount of the n-step return");
   r.Add("initial_weights", &c.initial_weights, "act with untrained weights until the learner's arrive");
@@ -275,12 +278,15 @@ void ActorService::Run() {
       MutexLock lock(mutex_);
       if (stop_) break;
     }
+    // A training actor's noise-free evaluation episode (eval_every_episodes).
+    const bool eval_episode = !config_.eval && config_.eval_every_episodes > 0 &&
+                              (episodes_ + 1) % config_.eval_every_episodes == 0;
     ddpgfd_msgs::episode_report_t report{};
     bool aborted = false;
     report.steps_to_success = -1;
     for (int t = 0; t < env_->max_steps(); ++t) {
       policy->Act(obs, action, ws);
-      if (noisy) {
+      if (noisy && !eval_episode) {
         for (auto& a : action) a = std::clamp(a + noise(rng), -1.0f, 1.0f);
       }
       const auto r = env_->Step(action);
@@ -317,7 +323,7 @@ void ActorService::Run() {
     report.seq = report_seq_++;
     report.actor_id = config_.actor_id;
     report.episode_id = episode_id;
-    report.is_eval = config_.eval;
+    report.is_eval = config_.eval || eval_episode;
     report.task = config_.task;
     report.reward = std::string(core::Name(config_.reward));
     report.policy_version = policy->version;

@@ -28,6 +28,9 @@ struct ActorServiceConfig {
   double noise = 0.3;             // std of the Gaussian action noise (evaluator: none)
   bool eval = false;              // evaluator: no noise, inserts nothing, reports only
   int32_t eval_episodes = 20;     // evaluator: episodes per weights version, then it waits for a newer one
+  // A training actor's every k-th episode acts without noise and is reported
+  // as an evaluation (its transitions still train: robot time is not wasted). 0: never.
+  int32_t eval_every_episodes = 0;
   int32_t n_step = 10;
   double gamma = 0.97;
   bool initial_weights = false;   // act before any weights arrive, with untrained ones

@@ -47,7 +47,24 @@ int main(int argc, char** argv) {
   bool use_distributed = false;
   train_cmd->add_flag("--distributed", use_distributed,
                       "run the stack as processes: ddpgfd-replay, ddpgfd-learner, --actors ddpgfd-actor and an evaluator");
-  train_cmd->add_option("--actors", distributed.actors, "--distributed: sim actor processes")->capture_default_str()->check(CLI::Range(1, 256));
+  train_cmd->add_option("--actors", distributed.actors, "--distributed: sim actor processes (--robot: beside the robot; default 0)")
+      ->capture_default_str()->check(CLI::Range(0, 256));
+  bool use_robot = false;
+  train::RobotOptions& robot = distributed.robot;
+  train_cmd->add_flag("--robot", use_robot,
+                      "train on the arm in real time: ddpgfd-driver (the MuJoCo twin by default), ddpgfd-safety and "
+                      "--robot-actors robot actors beside ddpgfd-replay and ddpgfd-learner (implies --distributed); "
+                      "--env-steps counts the robot's steps");
+  train_cmd->add_option("--robot-actors", robot.actors, "--robot: robot actors (one per arm)")->capture_default_str()->check(CLI::Range(1, 16));
+  train_cmd->add_option("--driver.backend", robot.driver_backend, "--robot: the driver's backend: mujoco_twin | vendor")->capture_default_str();
+  train_cmd->add_option("--key-file", robot.key_file, "--robot: robot-bus key file (default: a new OUT/robot.keys)");
+  train_cmd->add_option("--safety-config", robot.safety_config, "--robot: ddpgfd-safety's config (default: deploy/config/safety-contact.toml)");
+  train_cmd->add_option("--policy", robot.policy, "--robot: the robot actors start with this policy file (default: untrained weights)");
+  train_cmd->add_option("--robot-minutes", robot.minutes, "--robot: stop after this many minutes of robot time (0: at --env-steps)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  train_cmd->add_option("--robot-eval-every", robot.eval_every_episodes, "--robot: every k-th robot episode without noise (the robot curve)")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
+  train_cmd->add_flag("--auto-clear", robot.auto_clear, "--robot with the twin: clear a gate fault after 2 s, as an operator would (counted)");
   train_cmd->add_option("--publish-every", distributed.publish_every, "--distributed: learner updates between weight publications")
       ->capture_default_str()->check(CLI::Range(1, 1000000));
   bool no_evaluator = false;
@@ -227,6 +244,11 @@ int main(int argc, char** argv) {
     config.Validate();
     spdlog::info("effective config:\n{}", registry.Dump());
     distributed.evaluator = !no_evaluator;
+    if (use_robot) {
+      robot.enabled = true;
+      use_distributed = true;
+      if (train_cmd->count("--actors") == 0) distributed.actors = 0;
+    }
     const auto print = [](const std::string& line) { spdlog::info("{}", line); };
     // The stack reports every second: one line rewritten in place on a
     // terminal, a logged line every 10 s otherwise.
@@ -247,7 +269,8 @@ int main(int argc, char** argv) {
     std::printf("final evaluation: %.1f%% success over %d episodes (mean return %.2f), %ld updates in %.1f s\n",
                 100.0 * result.final_eval.success_rate, config.final_eval_episodes, result.final_eval.mean_return,
                 static_cast<long>(result.updates), result.wall_s);
-    std::printf("wrote %s/curve.csv, summary.json, policy.nn, curve.png\n", config.out.c_str());
+    std::printf("wrote %s/curve.csv, summary.json, policy.nn, curve.png%s\n", config.out.c_str(),
+                use_robot ? ", robot_curve.csv" : "");
     return 0;
   });
 }

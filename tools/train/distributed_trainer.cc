@@ -1,6 +1,7 @@
 #include "tools/train/distributed_trainer.h"
 
 #include <csignal>
+#include <cstring>
 #include <unistd.h>
 
 #include <atomic>
@@ -16,14 +17,20 @@
 #include "core/policy.h"
 #include "common/bus/bus.h"
 #include "common/error.h"
+#include "common/time.h"
 #include "common/process/child_process.h"
 #include "core/observation_normalizer.h"
 #include "nn/param_file.h"
 #include "tools/train/task_normalizer.h"
 #include "sim/environment.h"
+#include "sim/insertion_task.h"
 #include "msgs/demo_log.h"
 #include "tools/demos/demo_recorder.h"
 #include "tools/train/train_outputs.h"
+#include "msgs/robot_bus_auth.h"
+#include "msgs/robot_bus_watch.h"
+#include "tools/robot/operator_clear.h"
+#include <fstream>
 
 namespace ddpgfd::train {
 
@@ -56,13 +63,45 @@ struct StackView {
   std::deque<ddpgfd_msgs::episode_report_t> eval_reports;  // newest last
   int64_t eval_total = 0;
   int64_t train_episodes = 0, train_successes = 0;
+  // The robot actors (ids from RobotOptions::kFirstActorId): their steps, and
+  // their noise-free episodes (success, robot minutes since the start).
+  std::map<int32_t, int64_t> robot_steps;
+  std::vector<std::pair<double, bool>> robot_evals;
+  int64_t robot_episodes = 0, robot_successes = 0;
 
   int64_t EnvSteps() {
     int64_t total = 0;
     for (const auto& [id, steps] : actor_steps) total += steps;
     return total;
   }
+  int64_t RobotSteps() {
+    int64_t total = 0;
+    for (const auto& [id, steps] : robot_steps) total += steps;
+    return total;
+  }
+  // Success of the last `n` noise-free robot episodes (-1: none yet).
+  double RobotSuccess(size_t n) {
+    if (robot_evals.empty()) return -1;
+    const size_t from = robot_evals.size() > n ? robot_evals.size() - n : 0;
+    int ok = 0;
+    for (size_t i = from; i < robot_evals.size(); ++i) ok += robot_evals[i].second ? 1 : 0;
+    return static_cast<double>(ok) / static_cast<double>(robot_evals.size() - from);
+  }
 };
+
+bool IsRobotActor(int32_t id) { return id >= RobotOptions::kFirstActorId && id < 1000; }
+
+// deploy/config/safety-contact.toml of the source tree the binaries were built from.
+std::string FindSafetyConfig(const std::string& bin_dir) {
+  std::string dir = bin_dir;
+  if (dir.empty()) dir = fs::read_symlink("/proc/self/exe").parent_path().string();
+  for (const fs::path& candidate : {fs::path(dir) / ".." / ".." / "deploy" / "config" / "safety-contact.toml",
+                                    fs::path(dir) / ".." / "deploy" / "config" / "safety-contact.toml",
+                                    fs::path("/etc/ddpgfd/safety-contact.toml")}) {
+    if (fs::exists(candidate)) return fs::canonical(candidate).string();
+  }
+  throw StartupError("--robot: cannot find deploy/config/safety-contact.toml beside " + dir + " (give --safety-config)");
+}
 
 // Ctrl-C or SIGTERM on the launcher: stop the stack cleanly and still write
 // the outputs (the children, in the same process group, may get it too).
@@ -84,8 +123,19 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                              const std::function<void(const std::string&)>& progress) {
   config.Validate();
   if (config.algo != Algo::kDdpgfd) throw StartupError("--distributed: trains ddpgfd (DDPG with --no-demos); --algo bc runs in one process");
-  if (options.actors < 1 || options.actors > 256) throw StartupError("--actors: must be in [1, 256]");
+  if (options.actors < (options.robot.enabled ? 0 : 1) || options.actors > 256) {
+    throw StartupError("--actors: must be in [1, 256] ([0, 256] with --robot)");
+  }
   if (config.out.empty()) throw StartupError("--out: an output directory is required");
+  const RobotOptions& ro = options.robot;
+  if (ro.enabled) {
+    if (!sim::IsInsertionTask(config.task)) throw StartupError("--robot: the arm runs peg | drive | clip | cable, not '" + config.task + "'");
+    if (ro.actors < 1 || ro.actors > 16) throw StartupError("--robot-actors: must be in [1, 16]");
+    if (ro.auto_clear && ro.driver_backend != "mujoco_twin") {
+      throw StartupError("--auto-clear: only with the twin (on a real arm an operator clears a fault)");
+    }
+    if (!(ro.minutes >= 0)) throw StartupError("--robot-minutes: must be >= 0");
+  }
   const auto start = std::chrono::steady_clock::now();
   const TrainConfig& c = config;
   fs::create_directories(c.out + "/logs");
@@ -118,7 +168,8 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   subs.push_back(bus.Subscribe<ddpgfd_msgs::actor_stats_t>(bus::kActorStats, [&](const ddpgfd_msgs::actor_stats_t& s) {
     if (s.is_eval) return;
     std::lock_guard lock(view.mutex);
-    view.actor_steps[s.actor_id] = std::max(view.actor_steps[s.actor_id], s.env_steps_total);
+    auto& steps = IsRobotActor(s.actor_id) ? view.robot_steps : view.actor_steps;
+    steps[s.actor_id] = std::max(steps[s.actor_id], s.env_steps_total);
   }));
   subs.push_back(bus.Subscribe<ddpgfd_msgs::learner_stats_t>(bus::kLearnerStats, [&](const ddpgfd_msgs::learner_stats_t& s) {
     std::lock_guard lock(view.mutex);
@@ -133,6 +184,15 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   }));
   subs.push_back(bus.Subscribe<ddpgfd_msgs::episode_report_t>(bus::kEpisodeReport, [&](const ddpgfd_msgs::episode_report_t& r) {
     std::lock_guard lock(view.mutex);
+    if (IsRobotActor(r.actor_id)) {
+      ++view.robot_episodes;
+      view.robot_successes += r.success ? 1 : 0;
+      if (r.is_eval) {
+        view.robot_evals.emplace_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0,
+                                      r.success);
+      }
+      return;
+    }
     if (r.is_eval) {
       view.eval_reports.push_back(r);
       ++view.eval_total;
@@ -183,12 +243,47 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     return a;
   };
   const std::string logs = c.out + "/logs/";
+  // The robot stack first: the gate holds the arm while the rest starts.
+  std::unique_ptr<ChildProcess> driver, gate;
+  std::vector<std::unique_ptr<ChildProcess>> robot_actors;
+  std::unique_ptr<msgs::RobotBusWatch> robot_watch;
+  std::string key_file;
+  if (ro.enabled) {
+    key_file = ro.key_file.empty() ? c.out + "/robot.keys" : ro.key_file;
+    if (ro.key_file.empty() && !fs::exists(key_file)) {
+      if (Status st = msgs::WriteNewKeyFile(key_file); !st.ok()) throw StartupError("--robot: " + st.message());
+    }
+    robot_watch = std::make_unique<msgs::RobotBusWatch>(bus, msgs::LoadWatchKeys(key_file));
+    const std::string safety_config = ro.safety_config.empty() ? FindSafetyConfig(options.bin_dir) : ro.safety_config;
+    driver = std::make_unique<ChildProcess>(
+        std::vector<std::string>{FindProgram(options.bin_dir, "ddpgfd-driver", "robot_driver"), "--driver.key_file",
+                                 key_file, "--driver.backend", ro.driver_backend, "--twin.task", c.task, "--twin.seed",
+                                 std::to_string(c.seed)},
+        logs + "driver.log");
+    std::vector<std::string> gate_args{FindProgram(options.bin_dir, "ddpgfd-safety", "safety"), "--config", safety_config,
+                                       "--safety.key_file", key_file, "--safety.actor_ids"};
+    for (int i = 0; i < ro.actors; ++i) gate_args.push_back(std::to_string(RobotOptions::kFirstActorId + i));
+    gate = std::make_unique<ChildProcess>(gate_args, logs + "safety.log");
+    if (!robot_watch->WaitForStatus([](const auto&) { return true; }, std::chrono::seconds(20)) ||
+        !robot_watch->WaitForState(0, std::chrono::seconds(20))) {
+      throw StartupError("--robot: no SAFETY_STATUS and ROBOT_STATE within 20 s (see " + logs + "driver.log, safety.log)");
+    }
+  }
   auto replay = std::make_unique<ChildProcess>(replay_args, logs + "replay.log");
   auto learner = std::make_unique<ChildProcess>(learner_args, logs + "learner.log");
   std::vector<std::unique_ptr<ChildProcess>> actors;
   actors.reserve(static_cast<size_t>(options.actors));
   for (int i = 0; i < options.actors; ++i) {
     actors.push_back(std::make_unique<ChildProcess>(actor_args(i, false), logs + "actor-" + std::to_string(i) + ".log"));
+  }
+  for (int i = 0; i < (ro.enabled ? ro.actors : 0); ++i) {
+    const int id = RobotOptions::kFirstActorId + i;
+    auto a = actor_args(id, false);
+    a.insert(a.end(), {"--env", "robot", "--robot.key_file", key_file, "--eval_every_episodes",
+                       std::to_string(ro.eval_every_episodes)});
+    if (!ro.policy.empty()) a.insert(a.end(), {"--policy", fs::absolute(ro.policy).string()});
+    else a.insert(a.end(), {"--initial_weights", "true"});
+    robot_actors.push_back(std::make_unique<ChildProcess>(a, logs + "robot-actor-" + std::to_string(i) + ".log"));
   }
   std::unique_ptr<ChildProcess> evaluator, mirror;
   if (options.evaluator) evaluator = std::make_unique<ChildProcess>(actor_args(1000, true), logs + "evaluator.log");
@@ -216,6 +311,8 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     result.curve.push_back(p);
   };
   std::string failure;
+  int gate_faults = 0, auto_clears = 0;
+  int64_t last_fault_utime = 0;
   struct sigaction on_interrupt{};
   on_interrupt.sa_handler = OnInterrupt;
   sigemptyset(&on_interrupt.sa_mask);
@@ -224,19 +321,38 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   sigaction(SIGTERM, &on_interrupt, &old_term);
   while (!g_interrupted) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
-    for (auto* child : {replay.get(), learner.get()}) {
-      if (g_interrupted) break;  // they may be stopping on the terminal's Ctrl-C
+    for (auto* child : {replay.get(), learner.get(), driver.get(), gate.get()}) {
+      if (g_interrupted || child == nullptr) break;  // they may be stopping on the terminal's Ctrl-C
       if (auto status = child->Wait(0)) {
-        failure = (child == replay.get() ? "ddpgfd-replay" : "ddpgfd-learner") + std::string(" exited with status ") +
-                  std::to_string(*status);
+        failure = (child == replay.get() ? "ddpgfd-replay" : child == learner.get() ? "ddpgfd-learner"
+                   : child == driver.get() ? "ddpgfd-driver" : "ddpgfd-safety") +
+                  std::string(" exited with status ") + std::to_string(*status);
       }
     }
     if (!failure.empty()) break;
+    std::string gate_text;
+    if (ro.enabled) {
+      const auto status = robot_watch->status();
+      if (status && status->state == ddpgfd_msgs::safety_status_t::STATE_FAULT) {
+        if (status->state_since_utime != last_fault_utime) {
+          last_fault_utime = status->state_since_utime;
+          ++gate_faults;
+          if (progress) progress("the safety gate FAULTed (code " + std::to_string(status->fault_code) + ")");
+        }
+        if (ro.auto_clear && NowUtime() - status->state_since_utime > 2'000'000) {
+          robot_tools::ClearOptions clear;
+          clear.key_file = key_file;
+          auto_clears += robot_tools::ClearFault(bus, clear) == 0 ? 1 : 0;
+        }
+      }
+      static const char* const kStates[] = {"HOLD", "OK", "AGENT_STALE", "FAULT"};
+      gate_text = status && status->state >= 0 && status->state <= 3 ? kStates[status->state] : "?";
+    }
     int64_t steps;
-    char line[256];
+    char line[384];
     {
       std::lock_guard lock(view.mutex);
-      steps = view.EnvSteps();
+      steps = ro.enabled ? view.RobotSteps() : view.EnvSteps();
       int succ = 0;
       for (const auto& r : view.eval_reports) succ += r.success ? 1 : 0;
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -247,6 +363,15 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                     view.replay_ratio, static_cast<long>(view.replay_size),
                     view.eval_reports.empty() ? 0.0 : 100.0 * succ / static_cast<double>(view.eval_reports.size()),
                     static_cast<long>(view.eval_total), static_cast<long>(view.policy_version), elapsed);
+      if (ro.enabled) {
+        const double robot = view.RobotSuccess(10);
+        char more[192];
+        std::snprintf(more, sizeof(more), "  | robot: %ld episodes, noise-free success %s (last 10), gate %s, %d fault(s)",
+                      static_cast<long>(view.robot_episodes),
+                      robot < 0 ? "-" : (std::to_string(static_cast<int>(std::lround(100 * robot))) + "%").c_str(),
+                      gate_text.c_str(), gate_faults);
+        std::strncat(line, more, sizeof(line) - std::strlen(line) - 1);
+      }
     }
     if (progress) progress(line);
     while (next_point <= steps && next_point <= c.env_steps) {
@@ -254,6 +379,10 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
       next_point += c.eval_every;
     }
     if (steps >= c.env_steps) break;
+    if (ro.enabled && ro.minutes > 0 &&
+        std::chrono::steady_clock::now() - start > std::chrono::duration<double>(60.0 * ro.minutes)) {
+      break;
+    }
   }
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
@@ -261,12 +390,19 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   // Clean stop: actors first (their last batches get acknowledged), then the
   // learner (final checkpoint and policy), then the replay server.
   for (auto& a : actors) a->Signal(SIGTERM);
+  for (auto& a : robot_actors) a->Signal(SIGTERM);
   if (evaluator) evaluator->Signal(SIGTERM);
   for (size_t i = 0; i < actors.size(); ++i) StopChild(*actors[i], "actor " + std::to_string(i), 20000);
+  for (size_t i = 0; i < robot_actors.size(); ++i) StopChild(*robot_actors[i], "robot actor " + std::to_string(i), 20000);
   if (evaluator) StopChild(*evaluator, "evaluator", 20000);
   StopChild(*learner, "learner", 60000);
   StopChild(*replay, "replay", 30000);
   if (mirror) StopChild(*mirror, "mirror", 10000);
+  // The robot stack last: with no agent the gate has brought the arm to
+  // rest; the driver holds it there as it stops.
+  if (gate) StopChild(*gate, "safety gate", 10000);
+  if (driver) StopChild(*driver, "driver", 10000);
+  robot_watch.reset();
   subs.clear();
   if (!failure.empty()) throw StartupError("--distributed: " + failure + " (see " + logs + ")");
 
@@ -285,7 +421,33 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     result.updates = view.learner_step;
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  WriteRunOutputs(c, result, {{"distributed", {{"actors", options.actors}, {"publish_every", options.publish_every}}}});
+  nlohmann::json extra = {{"distributed", {{"actors", options.actors}, {"publish_every", options.publish_every}}}};
+  if (ro.enabled) {
+    std::lock_guard lock(view.mutex);
+    // The robot's own curve: each noise-free robot episode, and the success
+    // of the last 10 of them, against robot (wall) minutes.
+    std::ofstream csv(c.out + "/robot_curve.csv");
+    csv << "robot_minutes,success,success_last_10\n";
+    nlohmann::json minutes_to_90 = nullptr;
+    int ok = 0;
+    for (size_t i = 0; i < view.robot_evals.size(); ++i) {
+      ok += view.robot_evals[i].second ? 1 : 0;
+      if (i >= 10) ok -= view.robot_evals[i - 10].second ? 1 : 0;
+      const double rolling = static_cast<double>(ok) / static_cast<double>(std::min<size_t>(i + 1, 10));
+      csv << view.robot_evals[i].first << "," << (view.robot_evals[i].second ? 1 : 0) << "," << rolling << "\n";
+      if (minutes_to_90.is_null() && i + 1 >= 10 && rolling >= 0.9) minutes_to_90 = view.robot_evals[i].first;
+    }
+    const double final_success = view.RobotSuccess(10);
+    extra["robot"] = {{"actors", ro.actors}, {"driver_backend", ro.driver_backend},
+                      {"env_steps", view.RobotSteps()}, {"sim_env_steps", view.EnvSteps()},
+                      {"minutes", result.wall_s / 60.0}, {"episodes", view.robot_episodes},
+                      {"successes", view.robot_successes}, {"eval_episodes", view.robot_evals.size()},
+                      {"robot_minutes_to_90", minutes_to_90},
+                      {"final_success", final_success < 0 ? nlohmann::json(nullptr) : nlohmann::json(final_success)},
+                      {"gate_faults", gate_faults}, {"auto_clears", auto_clears}};
+    result.env_steps = view.RobotSteps() + view.EnvSteps();
+  }
+  WriteRunOutputs(c, result, extra);
   return result;
 }
 
