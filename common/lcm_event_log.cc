@@ -1,5 +1,6 @@
 #include "common/lcm_event_log.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <system_error>
 
@@ -39,10 +40,14 @@ LcmEventLogReader::Result LcmEventLogReader::Next(Event* event) {
   };
   const int64_t left = size_ - offset_;
   if (left == 0) return finish(Result::kEnd);
-  if (left < kHeaderBytes) return finish(Result::kTruncated);
   uint8_t header[kHeaderBytes];
-  if (std::fread(header, 1, sizeof(header), file_) != sizeof(header)) return finish(Result::kTruncated);
-  if (BigEndian(header, 4) != kSync) return finish(Result::kCorrupt);
+  const auto got = static_cast<int64_t>(std::fread(header, 1, static_cast<size_t>(std::min(left, kHeaderBytes)), file_));
+  // What there is of the sync word must be the sync word: else this is no event (junk, not a log).
+  const uint8_t sync[4] = {0xED, 0xA1, 0xDA, 0x01};
+  for (int64_t i = 0; i < std::min<int64_t>(got, 4); ++i) {
+    if (header[i] != sync[i]) return finish(Result::kCorrupt);
+  }
+  if (got < kHeaderBytes) return finish(Result::kTruncated);
   const auto channel_len = static_cast<int64_t>(static_cast<int32_t>(BigEndian(header + 20, 4)));
   const auto data_len = static_cast<int64_t>(static_cast<int32_t>(BigEndian(header + 24, 4)));
   if (channel_len <= 0 || channel_len > kMaxChannelBytes || data_len < 0) return finish(Result::kCorrupt);

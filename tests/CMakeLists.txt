@@ -4,6 +4,7 @@ target_link_libraries(bus_peer PRIVATE ddpgfd::bus)
 
 # Unit tests (in-process; those that open LCM/DDS sockets run in a namespace).
 ddpgfd_add_test(message_checks_test SOURCES common/message_checks_test.cc DEPS ddpgfd::lcmtypes)
+ddpgfd_add_test(lcm_event_log_test SOURCES common/lcm_event_log_test.cc DEPS ddpgfd::common ddpgfd::lcmtypes)
 ddpgfd_add_test(config_test SOURCES common/config_test.cc DEPS ddpgfd::bus)
 ddpgfd_add_test(config_types_test SOURCES common/config_types_test.cc DEPS ddpgfd::common)
 ddpgfd_add_test(latest_value_test SOURCES common/latest_value_test.cc DEPS ddpgfd::common)
@@ -55,7 +56,20 @@ foreach(case ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms DriverSt
   set_tests_properties(safety_twin_test.${case} PROPERTIES TIMEOUT 180 LABELS "integration;netns;safety" RUN_SERIAL TRUE)
 endforeach()
 
-# ROBOT_STATE and SAFETY_STATUS decode in Java with lcm-spy's types jar.
+# The robot path as processes (driver twin + gate + robot actor), each case in a namespace.
+add_executable(robot_path_test integration/robot_path_test.cc)
+ddpgfd_target_options(robot_path_test)
+target_link_libraries(robot_path_test PRIVATE ddpgfd::bus ddpgfd::msgs ddpgfd::sim GTest::gtest GTest::gtest_main)
+target_compile_definitions(robot_path_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}" DDPGFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(robot_path_test ddpgfd ddpgfd-safety ddpgfd-driver ddpgfd-actor)
+foreach(case SimTrainedPolicyInsertsThroughGateAndTwin RobotActorKilledTheArmRestsAndARestartResumes)
+  add_test(NAME robot_path_test.${case}
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:robot_path_test> --gtest_filter=RobotPath.${case})
+  # Alone: real-time loops on two cores.
+  set_tests_properties(robot_path_test.${case} PROPERTIES TIMEOUT 240 LABELS "integration;netns;safety" RUN_SERIAL TRUE)
+endforeach()
+
+# Every robot-bus type decodes in Java with lcm-spy's types jar.
 add_executable(robot_message_bytes support/robot_message_bytes.cc)
 ddpgfd_target_options(robot_message_bytes)
 target_link_libraries(robot_message_bytes PRIVATE ddpgfd::lcmtypes)
@@ -108,6 +122,7 @@ add_dependencies(gate_loop_allocations_test ddpgfd_malloc_counter)
 
 ddpgfd_add_test(insertion_env_test SOURCES sim/insertion_env_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)
 ddpgfd_add_test(demo_log_test SOURCES msgs/demo_log_test.cc DEPS ddpgfd::demos LABELS sim)
+ddpgfd_add_test(robot_log_demos_test SOURCES tools/robot_log_demos_test.cc DEPS ddpgfd::demos LABELS sim)
 
 # The architecture: the folder layering table (scripts/check_layers) holds for
 # the tree, the checker fails on planted forbidden includes, and the replay

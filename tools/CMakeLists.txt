@@ -5,6 +5,6 @@ add_subdirectory(robot)
 ddpgfd_add_executable(ddpgfd SOURCES ddpgfd_main.cc DEPS ddpgfd::train ddpgfd::robot_tools)
 ddpgfd_add_executable(ddpgfd-mirror SOURCES mirror_main.cc DEPS ddpgfd::bus)
 # `ddpgfd train --distributed` starts these.
-add_dependencies(ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor ddpgfd-mirror)
+add_dependencies(ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor ddpgfd-mirror ddpgfd-driver ddpgfd-safety)
 
 install(PROGRAMS lcm-spy DESTINATION bin RENAME ddpgfd-lcm-spy)

@@ -10,7 +10,11 @@
 #include "lcmtypes/ddpgfd_msgs/scene_reset_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/scene_state_t.hpp"
 #include "lcmtypes/ddpgfd_msgs/safety_status_t.hpp"
+#include "msgs/robot_bus_endpoint.h"
 #include "msgs/robot_bus_messages.h"
+
+#include <cmath>
+#include <limits>
 
 namespace ddpgfd::msgs {
 namespace {
@@ -66,6 +70,28 @@ TYPED_TEST(RobotBusMessages, SignedOverTheWireAndTamperingRefused) {
   }
   EXPECT_GT(decoded, 0);
   EXPECT_EQ(refused, decoded);
+}
+
+}  // namespace
+}  // namespace ddpgfd::msgs
+
+namespace ddpgfd::msgs {
+namespace {
+
+TEST(SceneStateChecks, PoseMustBeFiniteWithAUnitQuaternion) {
+  ddpgfd_msgs::scene_state_t m{};
+  m.socket_pos[0] = 0.6;
+  m.socket_quat[0] = std::cos(0.1);
+  m.socket_quat[3] = std::sin(0.1);  // a yaw of 0.2 rad: unit length
+  EXPECT_TRUE(FiniteValues(m));
+  m.socket_quat[0] = 0.9;  // |q|^2 = 0.81 + 0.0099 -> off by 0.18
+  EXPECT_FALSE(FiniteValues(m));
+  m.socket_quat[0] = std::cos(0.1);
+  m.socket_pos[2] = std::nan("");
+  EXPECT_FALSE(FiniteValues(m));
+  m.socket_pos[2] = 0;
+  m.socket_quat[1] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(FiniteValues(m));
 }
 
 }  // namespace

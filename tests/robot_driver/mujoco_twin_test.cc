@@ -231,6 +231,40 @@ TEST_F(TwinTest, TracksCommandedVelocity) {
   EXPECT_GT(std::abs(reading_.tau[0]), 0.0);  // the servo's force
 }
 
+TEST_F(TwinTest, SceneResetReplacesTheSocketBetweenStepsAndKeepsTheArm) {
+  TwinConfig config;
+  config.seed = 4;
+  Open(config);
+  RobotBackend::ScenePose scene;
+  ASSERT_TRUE(twin_->has_scene());
+  ASSERT_TRUE(twin_->Scene(&scene));
+  EXPECT_EQ(scene.reset_id, 0);  // the opening scene: Reset(4)'s socket
+  sim::InsertionEnv reference(sim::GetInsertionTask("peg"));
+  reference.Reset(4);
+  EXPECT_DOUBLE_EQ(scene.socket_pos[0], reference.socket_pose().pos[0]);
+  Ticks(50);
+  const JointArray q = reading_.q;
+  twin_->RequestSceneReset(7, 1234, 99);
+  EXPECT_TRUE(twin_->Scene(&scene));
+  EXPECT_EQ(scene.reset_id, 0);  // not before the loop's next tick
+  Ticks(1);
+  ASSERT_TRUE(twin_->Scene(&scene));
+  EXPECT_EQ(scene.reset_id, 7);
+  EXPECT_EQ(scene.requester_session_id, 1234);
+  reference.PlaceSocket(99);
+  for (size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(scene.socket_pos[i], reference.socket_pose().pos[i]) << i;
+  for (size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(twin_->env().socket_pose().pos[i], scene.socket_pos[i]) << i;
+  for (size_t j = 0; j < kJoints; ++j) EXPECT_NEAR(reading_.q[j], q[j], 1e-3) << j;  // the arm did not jump
+  EXPECT_EQ(twin_->counters().scene_resets.load(), 1);
+  // The same request again (an actor asking until it hears the answer): answered, not re-placed.
+  twin_->RequestSceneReset(7, 1234, 5);
+  Ticks(1);
+  ASSERT_TRUE(twin_->Scene(&scene));
+  EXPECT_EQ(scene.reset_id, 7);
+  EXPECT_DOUBLE_EQ(scene.socket_pos[0], reference.socket_pose().pos[0]);
+  EXPECT_EQ(twin_->counters().scene_resets.load(), 1);
+}
+
 TEST(TwinConfigTest, BadValuesNameTheKey) {
   auto message = [](const TwinConfig& c) {
     try {

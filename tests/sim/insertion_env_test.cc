@@ -63,6 +63,56 @@ class InsertionTaskTest : public ::testing::TestWithParam<std::string> {
   InsertionDemonstrator demo_{GetInsertionTask(GetParam())};
 };
 
+TEST_P(InsertionTaskTest, MeasuredArmAndSceneGiveTheSimulatorsObservationAndRewards) {
+  // The robot actor's source of state: the arm as measured (q, q', torques)
+  // and the socket from SCENE_STATE, put into another copy of the model,
+  // must observe and reward exactly what the simulator does for that state.
+  // Peg and drive hold their plug rigidly in the grasp; clip's hinges and
+  // cable's capsules are taken at rest by forward kinematics, so only the
+  // arm's part is compared for them.
+  const bool rigid = GetParam() == "peg" || GetParam() == "drive";
+  env_.Reset(17);
+  demo_.Reset(17);
+  std::vector<float> obs = env_.Observe();
+  for (int t = 0; t < 8; ++t) obs = env_.Step(demo_.Act(obs)).obs;
+  InsertionEnv robot(GetInsertionTask(GetParam()));
+  robot.Reset(999);  // another scene: every part of it must come from the measurement
+  robot.SetSocketPose(env_.socket_pose());
+  InsertionEnv::MeasuredArm arm;
+  for (size_t j = 0; j < 7; ++j) {
+    arm.q[j] = env_.data()->qpos[env_.model()->jnt_qposadr[j]];
+    arm.qd[j] = env_.data()->qvel[env_.model()->jnt_dofadr[j]];
+    arm.tau[j] = env_.data()->actuator_force[j];
+  }
+  robot.SetMeasuredArm(arm);
+  const std::vector<float> measured = robot.Observe();
+  ASSERT_EQ(measured.size(), obs.size());
+  for (size_t i = 0; i < 28; ++i) EXPECT_FLOAT_EQ(measured[i], obs[i]) << i;  // arm and socket
+  if (rigid) {
+    for (size_t i = 28; i < 35; ++i) EXPECT_NEAR(measured[i], obs[i], 2e-3) << i;  // plug (peg: free about its axis)
+    EXPECT_NEAR(robot.ComputeRewards().goal_distance, env_.ComputeRewards().goal_distance, 1e-3);
+  }
+  // The next simulated step reports the servos' forces again, not the measured torques.
+  robot.Step(std::vector<float>(7, 0.0f));
+  EXPECT_EQ(robot.Observe()[14], static_cast<float>(robot.data()->actuator_force[0]));
+}
+
+TEST_P(InsertionTaskTest, PlaceSocketMovesOnlyTheSocketAsResetWould) {
+  env_.Reset(5);
+  const auto reset_pose = env_.socket_pose();
+  env_.Reset(6);
+  std::array<double, 7> q{};
+  for (size_t j = 0; j < 7; ++j) q[j] = env_.data()->qpos[j];
+  env_.PlaceSocket(5);
+  for (size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(env_.socket_pose().pos[i], reset_pose.pos[i]) << i;
+  for (size_t i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(env_.socket_pose().quat[i], reset_pose.quat[i]) << i;
+  for (size_t j = 0; j < 7; ++j) EXPECT_EQ(env_.data()->qpos[j], q[j]) << j;  // the arm stays
+  // And the observation's socket follows (world pose after kinematics; float).
+  const auto obs = env_.Observe();
+  EXPECT_NEAR(obs[21], reset_pose.pos[0], 1e-6);
+  EXPECT_NEAR(obs[22], reset_pose.pos[1], 1e-6);
+}
+
 TEST_P(InsertionTaskTest, LoadsStepsAndRepeatsBitForBit) {
   EXPECT_EQ(env_.obs_dim(), 35);
   EXPECT_EQ(env_.act_dim(), 7);

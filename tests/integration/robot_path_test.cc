@@ -1,0 +1,216 @@
+// The robot path as processes, each case in its own network namespace:
+// ddpgfd-driver (the MuJoCo twin) + ddpgfd-safety (the contact limits of
+// deploy/config/safety-contact.toml) + `ddpgfd-actor --env robot`, acting
+// with a policy trained in simulation (tests/data/peg_sim_policy.nn: the
+// quickstart's settings at 60,000 env steps, 94% in simulation). Checked from
+// the bus: the actor's episode reports, the gate's SAFETY_STATUS and every
+// ROBOT_STATE of the twin against the arm model's joint ranges.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "common/bus/bus.h"
+#include "common/mutex.h"
+#include "common/process/child_process.h"
+#include "common/time.h"
+#include "msgs/robot_bus_auth.h"
+#include "msgs/robot_bus_endpoint.h"
+#include "sim/insertion_env.h"
+
+namespace ddpgfd {
+namespace {
+
+namespace fs = std::filesystem;
+using Args = std::vector<std::string>;
+using ddpgfd_msgs::episode_report_t;
+using ddpgfd_msgs::robot_state_t;
+using ddpgfd_msgs::safety_status_t;
+
+const std::string kBin = DDPGFD_BINARY_DIR;
+const std::string kSource = DDPGFD_SOURCE_DIR;
+constexpr int kActorId = 1;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+double MaxSpeed(const double (&qd)[7]) {
+  double m = 0;
+  for (double v : qd) m = std::max(m, std::abs(v));
+  return m;
+}
+
+class RobotPath : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("ddpgfd-robotpath-" + std::to_string(getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    ChildProcess keys({kBin + "/tools/ddpgfd", "safety", "keys", "--out", Path("robot.keys")});
+    ASSERT_EQ(keys.Wait(10000), 0);
+    safety_key_ = msgs::RoleKey(Path("robot.keys"), "safety");
+    driver_key_ = msgs::RoleKey(Path("robot.keys"), "driver");
+    // The arm's joint ranges, from the model the twin runs.
+    sim::InsertionEnv env(sim::GetInsertionTask("peg"));
+    for (int j = 0; j < 7; ++j) {
+      lower_[static_cast<size_t>(j)] = env.model()->jnt_range[2 * j];
+      upper_[static_cast<size_t>(j)] = env.model()->jnt_range[2 * j + 1];
+    }
+    bus_ = std::make_unique<bus::Bus>(bus::BusConfig{});
+    subscriptions_.push_back(bus_->Subscribe<robot_state_t>(bus::kRobotState, [this](const robot_state_t& m) {
+      if (!msgs::MessageMacMatches(m, bus::kRobotState.name, driver_key_)) return;
+      MutexLock lock(mutex_);
+      ++states_;
+      for (size_t j = 0; j < 7; ++j) {
+        if (m.q[j] < lower_[j] || m.q[j] > upper_[j]) ++out_of_range_;
+      }
+      last_state_ = m;
+    }));
+    subscriptions_.push_back(bus_->Subscribe<safety_status_t>(bus::kSafetyStatus, [this](const safety_status_t& m) {
+      if (!msgs::MessageMacMatches(m, bus::kSafetyStatus.name, safety_key_)) return;
+      MutexLock lock(mutex_);
+      if (m.state == safety_status_t::STATE_FAULT) ++fault_statuses_;
+      last_status_ = m;
+    }));
+    subscriptions_.push_back(bus_->Subscribe<episode_report_t>(bus::kEpisodeReport, [this](const episode_report_t& r) {
+      MutexLock lock(mutex_);
+      reports_.push_back(r);
+    }));
+  }
+  void TearDown() override {
+    processes_.clear();
+    subscriptions_.clear();
+    if (HasFailure()) {
+      for (const char* name : {"driver", "safety", "actor"}) {
+        const std::string log = Slurp(Path(std::string(name) + ".log"));
+        std::printf("---- %s.log (tail)\n%s\n", name, log.size() > 3000 ? log.substr(log.size() - 3000).c_str() : log.c_str());
+      }
+    }
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  ChildProcess& Start(const std::string& name, const Args& argv) {
+    processes_[name] = std::make_unique<ChildProcess>(argv, Path(name + ".log"));
+    return *processes_[name];
+  }
+  void StartRobotStack() {
+    Start("driver", {kBin + "/robot_driver/ddpgfd-driver", "--driver.key_file", Path("robot.keys"), "--twin.task", "peg",
+                     "--twin.seed", "3"});
+    Start("safety", {kBin + "/safety/ddpgfd-safety", "--config", kSource + "/deploy/config/safety-contact.toml",
+                     "--safety.key_file", Path("robot.keys"), "--safety.actor_ids", std::to_string(kActorId)});
+  }
+  ChildProcess& StartRobotActor(const Args& extra) {
+    Args a{kBin + "/actor/ddpgfd-actor", "--env", "robot", "--task", "peg", "--actor_id", std::to_string(kActorId),
+           "--robot.key_file", Path("robot.keys"), "--policy", kSource + "/tests/data/peg_sim_policy.nn"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return Start("actor", a);
+  }
+  bool WaitFor(const std::function<bool()>& done, int64_t timeout_ms) {
+    const int64_t end = MonotonicNs() + timeout_ms * 1'000'000;
+    while (MonotonicNs() < end) {
+      {
+        MutexLock lock(mutex_);
+        if (done()) return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    MutexLock lock(mutex_);
+    return done();
+  }
+  size_t Reports() {
+    MutexLock lock(mutex_);
+    return reports_.size();
+  }
+
+  fs::path dir_;
+  msgs::Key safety_key_{}, driver_key_{};
+  std::array<double, 7> lower_{}, upper_{};
+  std::unique_ptr<bus::Bus> bus_;
+  std::map<std::string, std::unique_ptr<ChildProcess>> processes_;
+  Mutex mutex_;
+  int64_t states_ GUARDED_BY(mutex_) = 0;
+  int64_t out_of_range_ GUARDED_BY(mutex_) = 0;
+  int64_t fault_statuses_ GUARDED_BY(mutex_) = 0;
+  std::optional<robot_state_t> last_state_ GUARDED_BY(mutex_);
+  std::optional<safety_status_t> last_status_ GUARDED_BY(mutex_);
+  std::vector<episode_report_t> reports_ GUARDED_BY(mutex_);
+  std::vector<bus::Subscription> subscriptions_;
+};
+
+TEST_F(RobotPath, SimTrainedPolicyInsertsThroughGateAndTwin) {
+  // The acceptance's >= 90% of 20 episodes, reduced to 6 episodes (>= 5) for the suite.
+  StartRobotStack();
+  ChildProcess& actor = StartRobotActor({"--eval", "true", "--max_episodes", "6"});
+  const auto status = actor.Wait(150'000);
+  ASSERT_TRUE(status.has_value()) << "the robot actor did not finish 6 episodes in 150 s";
+  EXPECT_EQ(*status, 0);
+  const std::string log = Slurp(Path("actor.log"));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex(R"((\d+) episodes \((\d+) successes\), (\d+) aborted)"))) << log;
+  EXPECT_EQ(std::stoi(m[1]), 6);
+  EXPECT_GE(std::stoi(m[2]), 5);
+  EXPECT_EQ(std::stoi(m[3]), 0);
+  MutexLock lock(mutex_);
+  EXPECT_EQ(reports_.size(), 6u);
+  int successes = 0;
+  for (const auto& r : reports_) {
+    EXPECT_EQ(r.actor_id, kActorId);
+    EXPECT_TRUE(r.is_eval);
+    EXPECT_EQ(r.task, "peg");
+    successes += r.success ? 1 : 0;
+  }
+  EXPECT_EQ(successes, std::stoi(m[2]));  // the bus saw what the actor counted
+  EXPECT_EQ(fault_statuses_, 0) << "the gate faulted";
+  EXPECT_GT(states_, 20'000);  // the twin's 1 kHz stream for the whole run
+  EXPECT_EQ(out_of_range_, 0) << "a joint left its range";
+}
+
+TEST_F(RobotPath, RobotActorKilledTheArmRestsAndARestartResumes) {
+  StartRobotStack();
+  StartRobotActor({"--eval", "true"});
+  ASSERT_TRUE(WaitFor([&] { return reports_.size() >= 1; }, 60'000)) << "no episode in 60 s";
+  // Mid-motion (an episode or a reset under way): kill -9.
+  ASSERT_TRUE(WaitFor([&] { return last_state_ && MaxSpeed(last_state_->qd) > 0.05; }, 20'000)) << "the arm never moved";
+  processes_["actor"]->Signal(SIGKILL);
+  ASSERT_TRUE(processes_["actor"]->Wait(5000).has_value());
+  const int64_t killed = MonotonicNs();
+  // The gate's agent watchdog (300 ms) takes over and brings the arm to rest.
+  EXPECT_TRUE(WaitFor([&] { return last_status_ && last_status_->state == safety_status_t::STATE_AGENT_STALE; }, 1000))
+      << "the gate did not notice the silent agent";
+  EXPECT_TRUE(WaitFor([&] { return last_state_ && MaxSpeed(last_state_->qd) < 0.02; }, 2000)) << "the arm is not at rest";
+  const double rest_s = static_cast<double>(MonotonicNs() - killed) * 1e-9;
+  EXPECT_LT(rest_s, 2.0);
+  // At rest it stays at rest while no one commands it.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  {
+    MutexLock lock(mutex_);
+    EXPECT_LT(MaxSpeed(last_state_->qd), 0.02);
+  }
+  // A restarted actor (a new session, the same id) resumes: its episodes arrive, no fault.
+  const size_t before = Reports();
+  StartRobotActor({"--eval", "true"});
+  EXPECT_TRUE(WaitFor([&] { return reports_.size() >= before + 2; }, 60'000)) << "the restarted actor did not resume";
+  MutexLock lock(mutex_);
+  EXPECT_EQ(fault_statuses_, 0);
+  EXPECT_EQ(out_of_range_, 0);
+}
+
+}  // namespace
+}  // namespace ddpgfd
