@@ -61,8 +61,9 @@ add_executable(robot_path_test integration/robot_path_test.cc)
 ddpgfd_target_options(robot_path_test)
 target_link_libraries(robot_path_test PRIVATE ddpgfd::bus ddpgfd::msgs ddpgfd::sim GTest::gtest GTest::gtest_main)
 target_compile_definitions(robot_path_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}" DDPGFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(robot_path_test ddpgfd ddpgfd-safety ddpgfd-driver ddpgfd-actor)
-foreach(case SimTrainedPolicyInsertsThroughGateAndTwin RobotActorKilledTheArmRestsAndARestartResumes)
+add_dependencies(robot_path_test ddpgfd ddpgfd-safety ddpgfd-driver ddpgfd-actor ddpgfd-replay ddpgfd-learner)
+foreach(case SimTrainedPolicyInsertsThroughGateAndTwin RobotActorKilledTheArmRestsAndARestartResumes
+        LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesOnce)
   add_test(NAME robot_path_test.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:robot_path_test> --gtest_filter=RobotPath.${case})
   # Alone: real-time loops on two cores.

@@ -188,6 +188,8 @@ int main(int argc, char** argv) {
       SetupLogging("ddpgfd", "info");
       BlockTerminationSignals();
       std::copy(scene_pose.begin(), scene_pose.end(), scene.pose.begin());
+      scene.pose = robot_tools::CheckedScenePose(scene.pose, "--socket-pose");  // before any socket opens
+      (void)msgs::RoleKey(scene.key_file, "operator");
       bus::Bus bus(robot_bus);
       const int64_t resets = robot_tools::RunSceneTool(bus, scene);
       std::printf("scene: stopped after answering %ld reset(s)\n", static_cast<long>(resets));

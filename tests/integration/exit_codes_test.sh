@@ -53,6 +53,20 @@ expect_exit2 "driver, missing key file" "/no/such.keys" \
 expect_exit2 "driver, vendor backend without an SDK" "vendor" \
   "$build/robot_driver/ddpgfd-driver" "${inproc[@]}" --driver.key_file "$tmp/robot.keys" --driver.backend vendor
 expect_exit2 "safety keys, existing file" "robot.keys" "$build/tools/ddpgfd" safety keys --out "$tmp/robot.keys"
+# The robot path's start-up errors.
+expect_exit2 "robot actor, no key file" "robot.key_file" "$build/actor/ddpgfd-actor" "${inproc[@]}" --env robot --task peg
+expect_exit2 "robot actor, a task the arm has not" "peg | drive | clip | cable" \
+  "$build/actor/ddpgfd-actor" "${inproc[@]}" --env robot --task slot --robot.key_file "$tmp/robot.keys"
+expect_exit2 "robot actor, no gate" "no SAFETY_STATUS" \
+  "$build/actor/ddpgfd-actor" "${inproc[@]}" --env robot --task peg --robot.key_file "$tmp/robot.keys" --robot.start_timeout_s 0.5
+expect_exit2 "actor, unreadable policy file" "junk.nn" "$build/actor/ddpgfd-actor" "${inproc[@]}" --task peg --policy "$tmp/junk.nn"
+expect_exit2 "demos from a missing log" "/no/such.lcmlog" \
+  "$build/tools/ddpgfd" demos --from-log /no/such.lcmlog --task peg --out "$tmp/d.lcmlog"
+expect_exit2 "demos from a log that is not one" "not an LCM event log" \
+  "$build/tools/ddpgfd" demos --from-log "$tmp/junk.nn" --task peg --out "$tmp/d.lcmlog"
+expect_exit2 "scene, a zero quaternion" "quaternion" \
+  "$build/tools/ddpgfd" scene --socket-pose 0.6 0 0 0 0 0 0 --key-file "$tmp/robot.keys" --lcm-robot-url "udpm://239.255.76.67:7667?ttl=0"
+expect_exit2 "train --robot, a task the arm has not" "--robot" "$build/tools/ddpgfd" train --robot --task slot --out "$tmp/run"
 # Without CAP_SYS_NICE and CAP_IPC_LOCK (and root's RLIMIT_RTPRIO of 0) SCHED_FIFO
 # and mlockall are refused: with safety.require_realtime the gate refuses to
 # start; without it, it says so loudly and runs.

@@ -92,6 +92,14 @@ class RobotPath : public ::testing::Test {
       MutexLock lock(mutex_);
       reports_.push_back(r);
     }));
+    subscriptions_.push_back(bus_->Subscribe<ddpgfd_msgs::replay_stats_t>(bus::kReplayStats, [this](const auto& r) {
+      MutexLock lock(mutex_);
+      replay_stats_ = r;
+    }));
+    subscriptions_.push_back(bus_->Subscribe<ddpgfd_msgs::actor_stats_t>(bus::kActorStats, [this](const auto& a) {
+      MutexLock lock(mutex_);
+      if (a.actor_id == kActorId) actor_stats_ = a;
+    }));
   }
   void TearDown() override {
     processes_.clear();
@@ -151,6 +159,8 @@ class RobotPath : public ::testing::Test {
   std::optional<robot_state_t> last_state_ GUARDED_BY(mutex_);
   std::optional<safety_status_t> last_status_ GUARDED_BY(mutex_);
   std::vector<episode_report_t> reports_ GUARDED_BY(mutex_);
+  std::optional<ddpgfd_msgs::replay_stats_t> replay_stats_ GUARDED_BY(mutex_);
+  std::optional<ddpgfd_msgs::actor_stats_t> actor_stats_ GUARDED_BY(mutex_);
   std::vector<bus::Subscription> subscriptions_;
 };
 
@@ -210,6 +220,65 @@ TEST_F(RobotPath, RobotActorKilledTheArmRestsAndARestartResumes) {
   MutexLock lock(mutex_);
   EXPECT_EQ(fault_statuses_, 0);
   EXPECT_EQ(out_of_range_, 0);
+}
+
+TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesOnce) {
+  ChildProcess normalizer({kBin + "/tools/ddpgfd", "normalizer", "--task", "peg", "--out", Path("normalizer.nn")});
+  ASSERT_EQ(normalizer.Wait(120'000), 0);
+  StartRobotStack();
+  const Args replay{kBin + "/replay_server/ddpgfd-replay", "--obs_dim", "35", "--act_dim", "7", "--n_step", "10",
+                    "--gamma", "0.97", "--rate_limiter.replay_ratio", "40", "--rate_limiter.min_size", "64",
+                    "--data_dir", Path("replay")};
+  const Args learner{kBin + "/learner/ddpgfd-learner", "--normalizer", Path("normalizer.nn"), "--publish_every", "50",
+                     "--checkpoint_dir", Path("checkpoints")};
+  Start("replay", replay);
+  Start("learner", learner);
+  // A training robot actor (noise, never waiting), starting from the sim policy.
+  StartRobotActor({"--n_step", "10", "--gamma", "0.97"});
+  // It trains: the learner's weights reach it (a version >= 0 on its episodes).
+  ASSERT_TRUE(WaitFor([&] { return !reports_.empty() && reports_.back().policy_version >= 0; }, 120'000))
+      << "no episode acted with the learner's weights";
+  // kill -9 the learner: the robot acts on with its last weights.
+  processes_["learner"]->Signal(SIGKILL);
+  ASSERT_TRUE(processes_["learner"]->Wait(5000).has_value());
+  size_t at_kill = Reports();
+  int64_t version = 0;
+  {
+    MutexLock lock(mutex_);
+    version = reports_.back().policy_version;
+  }
+  ASSERT_TRUE(WaitFor([&] { return reports_.size() >= at_kill + 2; }, 60'000)) << "the actor stopped with the learner";
+  {
+    MutexLock lock(mutex_);
+    for (size_t i = at_kill + 1; i < reports_.size(); ++i) EXPECT_GE(reports_[i].policy_version, version);
+  }
+  // kill -9 the replay server: the robot acts on, its batches wait unacknowledged.
+  processes_["replay"]->Signal(SIGKILL);
+  ASSERT_TRUE(processes_["replay"]->Wait(5000).has_value());
+  at_kill = Reports();
+  ASSERT_TRUE(WaitFor([&] { return reports_.size() >= at_kill + 2; }, 60'000)) << "the actor stopped with the replay server";
+  // The replay server restarts on its data directory: what the actor sent while it was down arrives.
+  {
+    MutexLock lock(mutex_);
+    replay_stats_.reset();
+  }
+  Start("replay", replay);
+  Start("learner", learner);
+  ASSERT_TRUE(WaitFor([&] { return replay_stats_.has_value(); }, 30'000));
+  // Stop the actor; its last ACTOR_STATS counts what it sent (and, stopping, it waits for the acks).
+  processes_["actor"]->Signal(SIGTERM);
+  ASSERT_TRUE(processes_["actor"]->Wait(30'000).has_value());
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // one more REPLAY_STATS
+  MutexLock lock(mutex_);
+  ASSERT_TRUE(actor_stats_.has_value());
+  ASSERT_TRUE(replay_stats_.has_value());
+  EXPECT_GT(actor_stats_->transitions_sent, 0);
+  // Every transition the robot produced is held once: none lost, none twice.
+  EXPECT_EQ(replay_stats_->size, actor_stats_->transitions_sent);
+  EXPECT_EQ(fault_statuses_, 0);
+  EXPECT_EQ(out_of_range_, 0) << "a joint left its range";
+  // The batches of the outage reached the new server because the actor resent them.
+  EXPECT_NE(Slurp(Path("actor.log")).find("resending"), std::string::npos);
 }
 
 }  // namespace

@@ -60,13 +60,20 @@ DemoResult RunRobotDemo(bus::Bus& bus, const DemoOptions& o) {
       result.reason = "the gate faulted (fault " + std::to_string(status->fault_code) + ")";
       break;
     }
-    std::array<double, sim::InsertionEnv::kArmDofs> q{};
-    std::copy(std::begin(state->q), std::end(state->q), q.begin());
-    std::vector<float> obs = env.SetArmPose(q);
-    for (size_t j = 0; j < 7; ++j) {
-      obs[7 + j] = static_cast<float>(state->qd[j]);
-      obs[14 + j] = static_cast<float>(state->tau[j]);
+    // sim/'s observation of the measured arm, in the scene the driver
+    // reports (SCENE_STATE), else the one --seed places.
+    if (const auto scene = watch.scene()) {
+      sim::InsertionEnv::SocketPose pose;
+      std::copy(std::begin(scene->socket_pos), std::end(scene->socket_pos), pose.pos.begin());
+      std::copy(std::begin(scene->socket_quat), std::end(scene->socket_quat), pose.quat.begin());
+      env.SetSocketPose(pose);
     }
+    sim::InsertionEnv::MeasuredArm arm;
+    std::copy(std::begin(state->q), std::end(state->q), arm.q.begin());
+    std::copy(std::begin(state->qd), std::end(state->qd), arm.qd.begin());
+    std::copy(std::begin(state->tau), std::end(state->tau), arm.tau.begin());
+    env.SetMeasuredArm(arm);
+    const std::vector<float> obs = env.Observe();
     const auto rewards = env.ComputeRewards();
     result.goal_distance = rewards.goal_distance;
     if (rewards.success) {

@@ -24,11 +24,7 @@ namespace ddpgfd::robot_tools {
 using ddpgfd_msgs::scene_reset_t;
 using ddpgfd_msgs::scene_state_t;
 
-namespace {
-
-// x y z qw qx qy qz: finite, position within 3 m of the base, a quaternion
-// that is not zero (normalised here).
-std::array<double, 7> CheckedPose(std::array<double, 7> p, const std::string& what) {
+std::array<double, 7> CheckedScenePose(std::array<double, 7> p, const std::string& what) {
   for (double v : p) {
     if (!std::isfinite(v)) throw StartupError(what + ": seven finite numbers x y z qw qx qy qz");
   }
@@ -38,6 +34,8 @@ std::array<double, 7> CheckedPose(std::array<double, 7> p, const std::string& wh
   for (size_t i = 3; i < 7; ++i) p[i] /= n;
   return p;
 }
+
+namespace {
 
 std::optional<std::array<double, 7>> ParsePose(const std::string& line) {
   std::istringstream in(line);
@@ -54,7 +52,7 @@ std::optional<std::array<double, 7>> ParsePose(const std::string& line) {
 
 int64_t RunSceneTool(bus::Bus& bus, const SceneToolOptions& o) {
   if (!(o.rate_hz > 0 && o.rate_hz <= 100)) throw StartupError("--rate-hz: use (0, 100]");
-  std::array<double, 7> pose = CheckedPose(o.pose, "--socket-pose");
+  std::array<double, 7> pose = CheckedScenePose(o.pose, "--socket-pose");
   const msgs::Key operator_key = msgs::RoleKey(o.key_file, "operator");
   const msgs::Key actor_key = msgs::RoleKey(o.key_file, "actor");
   auto publisher = bus.MakePublisher(bus::kSceneState);
@@ -137,7 +135,7 @@ int64_t RunSceneTool(bus::Bus& bus, const SceneToolOptions& o) {
             answer = true;
           } else if (const auto parsed = ParsePose(*line)) {
             try {
-              pose = CheckedPose(*parsed, "pose");
+              pose = CheckedScenePose(*parsed, "pose");
               answer = true;
             } catch (const StartupError& e) {
               std::printf("%s; again:\n> ", e.what());

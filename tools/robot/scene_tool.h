@@ -20,6 +20,10 @@ struct SceneToolOptions {
   double seconds = 0.0;  // stop after this long (0: on SIGINT / SIGTERM)
 };
 
+// x y z qw qx qy qz checked (finite, within 3 m of the base, a non-zero
+// quaternion) and the quaternion normalised; throws StartupError naming `what`.
+std::array<double, 7> CheckedScenePose(std::array<double, 7> pose, const std::string& what);
+
 // `ddpgfd scene`: a real cell's calibration tool. Publishes the socket pose
 // on SCENE_STATE (source CALIBRATION, signed with the operator key) at
 // rate_hz, and answers robot actors' SCENE_RESET requests (actor key): the
