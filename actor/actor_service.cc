@@ -341,12 +341,20 @@ void ActorService::Run() {
     }
     maybe_stats(false);
   }
-  // Give the replay server a moment to acknowledge the last batches.
+  // Give the replay server a moment to acknowledge the last batches -- and
+  // resend them to a replay server that restarted meanwhile (its first ack
+  // shows a new server id): a robot's data must not be lost at the stop.
   const int64_t deadline = MonotonicNs() + static_cast<int64_t>(config_.resend_after_s * 1e9);
-  MutexLock lock(mutex_);
-  while (!unacked_.empty() && MonotonicNs() < deadline) lock.WaitFor(wake_, std::chrono::milliseconds(50));
-  if (!unacked_.empty()) spdlog::warn("stopping with {} unacknowledged batch(es)", unacked_.size());
-  lock.Unlock();
+  while (true) {
+    ServiceWindow(false);
+    MutexLock lock(mutex_);
+    if (unacked_.empty() || MonotonicNs() >= deadline) break;
+    lock.WaitFor(wake_, std::chrono::milliseconds(50));
+  }
+  {
+    MutexLock lock(mutex_);
+    if (!unacked_.empty()) spdlog::warn("stopping with {} unacknowledged batch(es)", unacked_.size());
+  }
   PublishStats(0.0, false);
 }
 

@@ -27,6 +27,7 @@ constexpr auto kHoldPeriod = std::chrono::milliseconds(100);   // zero commands 
 constexpr auto kResetPeriod = std::chrono::milliseconds(20);   // the reset P-controller's rate
 constexpr auto kSceneRequestEvery = std::chrono::milliseconds(500);
 constexpr double kLiftStep = 0.01;                              // m between lift waypoints
+constexpr auto kWaypointTimeout = std::chrono::seconds(2);      // an intermediate waypoint not reached by then is passed
 constexpr double kRestSpeed = 0.02;                             // rad/s: "at rest"
 
 double MaxAbsDiff(const ArmQ& a, const double* b) {
@@ -188,7 +189,13 @@ bool RobotEnvironment::DriveThrough(const std::vector<ArmQ>& waypoints) {
   auto next = Clock::now();
   for (size_t w = 0; w < waypoints.size(); ++w) {
     const bool last = w + 1 == waypoints.size();
-    while (true) {
+    // An intermediate waypoint the arm cannot reach (a plug jammed in its
+    // socket holds it a little short, where the P-controller's push is
+    // small) is passed after kWaypointTimeout: aiming at the next one pulls
+    // harder -- hard enough to free it, or to fault the gate (force), which
+    // an operator then clears.
+    const auto waypoint_deadline = Clock::now() + kWaypointTimeout;
+    while (last || Clock::now() <= waypoint_deadline) {
       if (interrupted() || !GateProblem().empty()) return false;
       if (Clock::now() > deadline) {
         const auto status = watch_.status();

@@ -8,6 +8,7 @@
 
 #include "msgs/episode_message.h"
 #include "common/error.h"
+#include "common/lcm_event_log.h"
 #include "common/time.h"
 #include "lcmtypes/ddpgfd_msgs/episode_report_t.hpp"
 #include "lcmtypes/message_checks.h"
@@ -18,13 +19,9 @@ namespace {
 
 constexpr const char* kReportChannel = "EPISODE_REPORT";
 constexpr const char* kTransitionsChannel = "TRANSITIONS";
-constexpr int64_t kEventHeaderBytes = 4 + 8 + 8 + 4 + 4;  // sync word, number, time, channel and data lengths
 
 struct LogCloser {
   void operator()(lcm_eventlog_t* log) const { lcm_eventlog_destroy(log); }
-};
-struct EventFree {
-  void operator()(lcm_eventlog_event_t* e) const { lcm_eventlog_free_event(e); }
 };
 
 template <typename T>
@@ -41,14 +38,14 @@ void WriteEvent(lcm_eventlog_t* log, const char* channel, const T& message, int6
 }
 
 template <typename T>
-T DecodeEvent(const lcm_eventlog_event_t& event, const std::string& where) {
-  const auto* data = static_cast<const uint8_t*>(event.data);
-  const auto check = lcmtypes::CheckEncoded<T>(data, static_cast<size_t>(event.datalen));
+T DecodeEvent(const std::vector<uint8_t>& bytes, const std::string& where) {
+  const uint8_t* data = bytes.data();
+  const auto check = lcmtypes::CheckEncoded<T>(data, bytes.size());
   if (check != lcmtypes::CheckResult::kOk) {
     throw StartupError(where + ": not a valid " + lcmtypes::FullTypeName<T>() + " (" + lcmtypes::ToString(check) + ")");
   }
   T message;
-  if (message.decode(data, 0, event.datalen) < 0) throw StartupError(where + ": " + lcmtypes::FullTypeName<T>() + " does not decode");
+  if (message.decode(data, 0, static_cast<int>(bytes.size())) < 0) throw StartupError(where + ": " + lcmtypes::FullTypeName<T>() + " does not decode");
   return message;
 }
 
@@ -93,31 +90,29 @@ void WriteDemoLog(const std::string& path, const core::DemoSet& demos, int n, fl
 
 core::DemoSet ReadDemoLog(const std::string& path, const std::string& expected_task) {
   std::error_code ec;
-  const auto size = static_cast<int64_t>(std::filesystem::file_size(path, ec));
+  (void)std::filesystem::file_size(path, ec);
   if (ec) throw StartupError("demos: cannot read " + path + ": " + ec.message());
-  std::unique_ptr<lcm_eventlog_t, LogCloser> log(lcm_eventlog_create(path.c_str(), "r"));
-  if (!log) throw StartupError("demos: cannot open " + path);
+  // Every length checked against the file before it is trusted (LCM's own
+  // reader allocates and reads whatever an event header claims).
+  LcmEventLogReader log(path);
   core::DemoSet set;
   bool have_report = false;
   ddpgfd_msgs::episode_report_t report;
+  LcmEventLogReader::Event e;
   for (int64_t index = 0;; ++index) {
-    const int64_t start = std::ftell(log->f);
-    std::unique_ptr<lcm_eventlog_event_t, EventFree> event(lcm_eventlog_read_next_event(log.get()));
-    const std::string where = path + ": event " + std::to_string(index) + " (byte " + std::to_string(start) + ")";
-    if (!event) {
-      if (start == size) break;
-      throw StartupError(where + ": truncated or not an LCM log");
-    }
-    const int64_t length = kEventHeaderBytes + event->channellen + event->datalen;
-    if (std::ftell(log->f) - start != length) throw StartupError(where + ": junk before the event (corrupt log)");
-    const std::string channel(event->channel, static_cast<size_t>(event->channellen));
+    const auto r = log.Next(&e);
+    const std::string where = path + ": event " + std::to_string(index) + " (byte " + std::to_string(log.offset()) + ")";
+    if (r == LcmEventLogReader::Result::kEnd) break;
+    if (r == LcmEventLogReader::Result::kTruncated) throw StartupError(where + ": truncated (an event runs past the end of the file)");
+    if (r == LcmEventLogReader::Result::kCorrupt) throw StartupError(where + ": not an LCM log, or junk before the event (corrupt log)");
+    const std::string& channel = e.channel;
     if (channel == kReportChannel) {
-      report = DecodeEvent<ddpgfd_msgs::episode_report_t>(*event, where);
+      report = DecodeEvent<ddpgfd_msgs::episode_report_t>(e.data, where);
       if (set.task.empty()) set.task = report.task;
       if (report.task != set.task) throw StartupError(where + ": task '" + report.task + "' in a log of '" + set.task + "'");
       have_report = true;
     } else if (channel == kTransitionsChannel) {
-      const auto batch = DecodeEvent<ddpgfd_msgs::transition_batch_t>(*event, where);
+      const auto batch = DecodeEvent<ddpgfd_msgs::transition_batch_t>(e.data, where);
       if (!have_report || report.episode_id != batch.episode_id) {
         throw StartupError(where + ": transitions without their episode report");
       }

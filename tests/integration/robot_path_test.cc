@@ -25,12 +25,16 @@
 #include "common/mutex.h"
 #include "common/process/child_process.h"
 #include "common/time.h"
+#include "tests/support/test_files.h"
 #include "msgs/robot_bus_auth.h"
 #include "msgs/robot_bus_endpoint.h"
 #include "sim/insertion_env.h"
 
 namespace ddpgfd {
 namespace {
+
+using testing::Slurp;
+using testing::MaxSpeed;
 
 namespace fs = std::filesystem;
 using Args = std::vector<std::string>;
@@ -41,19 +45,6 @@ using ddpgfd_msgs::safety_status_t;
 const std::string kBin = DDPGFD_BINARY_DIR;
 const std::string kSource = DDPGFD_SOURCE_DIR;
 constexpr int kActorId = 1;
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-double MaxSpeed(const double (&qd)[7]) {
-  double m = 0;
-  for (double v : qd) m = std::max(m, std::abs(v));
-  return m;
-}
 
 class RobotPath : public ::testing::Test {
  protected:

@@ -25,11 +25,15 @@
 #include "common/mutex.h"
 #include "common/process/child_process.h"
 #include "common/time.h"
+#include "tests/support/test_files.h"
 #include "msgs/robot_bus_auth.h"
 #include "msgs/robot_bus_endpoint.h"
 
 namespace ddpgfd {
 namespace {
+
+using testing::Slurp;
+using testing::MaxSpeed;
 
 namespace fs = std::filesystem;
 using Args = std::vector<std::string>;
@@ -46,20 +50,7 @@ constexpr int kWrist = 6;      // joint 7: turning it does not move the flange p
 // within ~90 ms of a hold.
 constexpr double kWristSpeed = -0.25;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 double Ms(int64_t us) { return static_cast<double>(us) / 1e3; }
-
-double MaxSpeed(const double (&qd)[7]) {
-  double m = 0;
-  for (double v : qd) m = std::max(m, std::abs(v));
-  return m;
-}
 
 class SafetyTwin : public ::testing::Test {
  protected:

@@ -20,23 +20,19 @@
 #include "common/bus/bus.h"
 #include "common/process/child_process.h"
 #include "common/time.h"
+#include "tests/support/test_files.h"
 #include "lcmtypes/message_checks.h"
 #include "tests/support/bus_test_util.h"
 
 namespace ddpgfd {
 namespace {
 
+using testing::Slurp;
+
 namespace fs = std::filesystem;
 using Args = std::vector<std::string>;
 
 const std::string kBin = DDPGFD_BINARY_DIR;
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Waits until `path` contains `text`; false on timeout.
 bool WaitForText(const std::string& path, const std::string& text, int64_t timeout_ms) {

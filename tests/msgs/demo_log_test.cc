@@ -90,6 +90,14 @@ TEST_F(DemoLogTest, TruncatedCorruptForeignAndMismatchedLogsAreRefused) {
   const std::string truncated = Path("truncated.lcmlog");
   Write(truncated, {bytes.begin(), bytes.end() - 100});
   ExpectRefused(truncated, "truncated");
+  // The first event's data length claims 0x7fffffff bytes (LCM's own reader
+  // allocates and reads that: SIGSEGV): refused as truncated, nothing allocated.
+  auto huge = bytes;
+  huge[24] = 0x7f;
+  huge[25] = huge[26] = huge[27] = 0xff;
+  const std::string huge_log = Path("huge.lcmlog");
+  Write(huge_log, huge);
+  ExpectRefused(huge_log, "truncated");
   // Junk between events (LCM's reader would skip it silently).
   auto junk = bytes;
   junk.insert(junk.begin() + static_cast<std::ptrdiff_t>(bytes.size() / 2), 17, 0xAB);
