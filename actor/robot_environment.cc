@@ -74,8 +74,7 @@ void RegisterRobotEnvironmentConfig(ConfigRegistry& r, RobotEnvironmentConfig& c
 
 RobotEnvironment::RobotEnvironment(bus::Bus& bus, const std::string& task, int32_t actor_id,
                                    RobotEnvironmentConfig config)
-    : bus_(bus),
-      config_((config.Validate(), std::move(config))),
+    : config_((config.Validate(), std::move(config))),
       actor_id_(actor_id),
       env_(sim::GetInsertionTask(task)),
       scratch_(mj_makeData(env_.model())),
@@ -153,34 +152,63 @@ bool RobotEnvironment::WaitForGate() {
   return false;
 }
 
-std::vector<ArmQ> RobotEnvironment::LiftWaypoints(const robot_state_t& state) {
-  // Straight up from where the tips are, in kLiftStep steps: each waypoint
-  // by inverse kinematics from the previous one, so a plug in its socket
-  // comes out along the socket's axis instead of a joint-space chord.
+std::vector<ArmQ> RobotEnvironment::ResetWaypoints(const robot_state_t& state, const ArmQ& start) {
+  // Straight lines of the plug's tips, in kLiftStep steps, each waypoint by
+  // inverse kinematics from the previous one: first up out of the socket
+  // (when the plug is in or at it; a joint-space chord would drag it
+  // through the socket's walls), then from there to the start pose's tips.
+  // A straight Cartesian line between two points inside the gate's box
+  // stays inside it (a box is convex), where a joint-space chord can leave
+  // it -- and the gate then holds the arm short of the box face forever.
   const mjModel* m = env_.model();
   mjData* d = scratch_.get();
+  auto tips_at = [&](const ArmQ& q) {
+    for (int j = 0; j < 7; ++j) d->qpos[m->jnt_qposadr[j]] = q[static_cast<size_t>(j)];
+    sim::SetPassiveJointsToRest(m, d, 7);
+    mj_kinematics(m, d);
+    std::vector<sim::SiteTarget> tips;
+    for (int site : tips_) {
+      sim::SiteTarget t;
+      t.site = site;
+      for (int i = 0; i < 3; ++i) t.pos[static_cast<size_t>(i)] = d->site_xpos[3 * site + i];
+      tips.push_back(t);
+    }
+    return tips;
+  };
   ArmQ q{};
   std::copy(std::begin(state.q), std::end(state.q), q.begin());
-  for (int j = 0; j < 7; ++j) d->qpos[m->jnt_qposadr[j]] = q[static_cast<size_t>(j)];
-  sim::SetPassiveJointsToRest(m, d, 7);
-  mj_kinematics(m, d);
-  std::vector<sim::SiteTarget> start;
-  for (int site : tips_) {
-    sim::SiteTarget t;
-    t.site = site;
-    for (int i = 0; i < 3; ++i) t.pos[static_cast<size_t>(i)] = d->site_xpos[3 * site + i];
-    start.push_back(t);
-  }
   std::vector<ArmQ> waypoints;
-  const int n = static_cast<int>(std::ceil(config_.lift_height / kLiftStep));
-  for (int k = 1; k <= n; ++k) {
-    auto targets = start;
-    for (auto& t : targets) t.pos[2] += config_.lift_height * k / n;
-    const sim::IkResult ik = sim::SolveIk(m, d, q, targets, q);
-    if (!ik.converged) break;  // as high as it goes
-    q = ik.q;
-    waypoints.push_back(q);
+  auto line_to = [&](const std::vector<sim::SiteTarget>& to, const ArmQ& rest) {
+    const auto from = tips_at(q);
+    double distance = 0;
+    for (size_t i = 0; i < from.size(); ++i) {
+      distance = std::max(distance, std::hypot(to[i].pos[0] - from[i].pos[0], to[i].pos[1] - from[i].pos[1],
+                                               to[i].pos[2] - from[i].pos[2]));
+    }
+    const int n = std::max(1, static_cast<int>(std::ceil(distance / kLiftStep)));
+    for (int k = 1; k <= n; ++k) {
+      auto targets = from;
+      const double f = static_cast<double>(k) / n;
+      for (size_t i = 0; i < targets.size(); ++i) {
+        for (size_t c = 0; c < 3; ++c) targets[i].pos[c] = from[i].pos[c] + f * (to[i].pos[c] - from[i].pos[c]);
+      }
+      const sim::IkResult ik = sim::SolveIk(m, d, q, targets, rest);
+      if (!ik.converged) return;  // as far as it goes; the joint P-controller does the rest
+      q = ik.q;
+      waypoints.push_back(q);
+    }
+  };
+  // In or at the socket: within 5 cm of it sideways and below lift_height above it.
+  const auto socket = env_.socket_pose();
+  const auto here = tips_at(q);
+  const double dx = here[0].pos[0] - socket.pos[0], dy = here[0].pos[1] - socket.pos[1];
+  if (std::hypot(dx, dy) < 0.05 && here[0].pos[2] - socket.pos[2] < config_.lift_height) {
+    auto up = here;
+    for (auto& t : up) t.pos[2] += config_.lift_height;
+    line_to(up, q);
   }
+  line_to(tips_at(start), start);
+  waypoints.push_back(start);
   return waypoints;
 }
 
@@ -279,8 +307,7 @@ std::vector<float> RobotEnvironment::Reset(uint64_t seed) {
     if (!WaitForGate()) break;
     const auto state = FreshState();
     if (!state) continue;
-    auto waypoints = LiftWaypoints(*state);
-    waypoints.push_back(start);
+    const auto waypoints = ResetWaypoints(*state, start);
     if (!DriveThrough(waypoints)) continue;  // a fault, a stale state or a timeout: from the top
     if (!ResetScene(DeriveSeed(seed, "robot-scene"))) break;
     const auto scene = watch_.scene();

@@ -43,9 +43,10 @@ void RegisterRobotEnvironmentConfig(ConfigRegistry& registry, RobotEnvironmentCo
 // ComputeRewards on the arm model): one implementation, two sources of state.
 //
 // Reset: waits for a gate that is not in FAULT (an operator clears one) and
-// a fresh state, lifts the plug straight up (inverse kinematics waypoints),
-// drives the arm to the episode's start pose (the task's home pose plus its
-// noise, from the seed) with a joint P-controller, asks for a scene reset
+// a fresh state, lifts the plug straight up when it is in or at the socket,
+// moves the tips along a straight line to the episode's start pose (the
+// task's home pose plus its noise, from the seed) -- inverse-kinematics
+// waypoints followed by a joint P-controller -- asks for a scene reset
 // (SCENE_RESET; the twin re-places its socket, a real cell's operator
 // re-places the real one) and waits for the answer. While it waits it sends
 // zero velocities, so the gate holds the arm at rest.
@@ -82,12 +83,13 @@ class RobotEnvironment final : public sim::Environment {
   std::optional<ddpgfd_msgs::robot_state_t> FreshState() const;
   // Drives the arm through `waypoints` with the joint P-controller; false when interrupted, faulted or timed out.
   bool DriveThrough(const std::vector<std::array<double, 7>>& waypoints);
-  std::vector<std::array<double, 7>> LiftWaypoints(const ddpgfd_msgs::robot_state_t& state);
+  // The reset's path from `state` to the joint pose `start` (its last waypoint).
+  std::vector<std::array<double, 7>> ResetWaypoints(const ddpgfd_msgs::robot_state_t& state,
+                                                    const std::array<double, 7>& start);
   bool ResetScene(uint64_t seed);
   std::vector<float> Observe(const ddpgfd_msgs::robot_state_t& state);
   std::string GateProblem() const;  // "" while the gate is usable
 
-  bus::Bus& bus_;
   RobotEnvironmentConfig config_;
   int32_t actor_id_;
   sim::InsertionEnv env_;   // the arm model: kinematics, observation, rewards

@@ -136,6 +136,7 @@ core::DemoSet DemosFromRobotLog(const std::string& path, const std::string& task
       continue;
     }
     std::vector<sim::ArmQ> reference;
+    reference.reserve(samples.size());
     for (size_t i : samples) reference.push_back(Arm(states[i]).q);
     sim::TrajectoryFollower follower(reference, sim::InsertionEnv::kControlPeriod, sim::InsertionEnv::kActionScale);
     env.SetSocketPose(segment.socket);

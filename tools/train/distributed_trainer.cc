@@ -281,8 +281,11 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     auto a = actor_args(id, false);
     a.insert(a.end(), {"--env", "robot", "--robot.key_file", key_file, "--eval_every_episodes",
                        std::to_string(ro.eval_every_episodes)});
-    if (!ro.policy.empty()) a.insert(a.end(), {"--policy", fs::absolute(ro.policy).string()});
-    else a.insert(a.end(), {"--initial_weights", "true"});
+    if (!ro.policy.empty()) {
+      a.insert(a.end(), {"--policy", fs::absolute(ro.policy).string()});
+    } else {
+      a.insert(a.end(), {"--initial_weights", "true"});
+    }
     robot_actors.push_back(std::make_unique<ChildProcess>(a, logs + "robot-actor-" + std::to_string(i) + ".log"));
   }
   std::unique_ptr<ChildProcess> evaluator, mirror;
