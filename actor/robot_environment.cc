@@ -27,6 +27,7 @@ constexpr auto kHoldPeriod = std::chrono::milliseconds(100);   // zero commands 
 constexpr auto kResetPeriod = std::chrono::milliseconds(20);   // the reset P-controller's rate
 constexpr auto kSceneRequestEvery = std::chrono::milliseconds(500);
 constexpr double kLiftStep = 0.01;                              // m between lift waypoints
+constexpr double kPathTolerance = 0.003;                        // m: a reset waypoint's tips within this of the line
 constexpr auto kWaypointTimeout = std::chrono::seconds(2);      // an intermediate waypoint not reached by then is passed
 constexpr double kRestSpeed = 0.02;                             // rad/s: "at rest"
 
@@ -192,8 +193,14 @@ std::vector<ArmQ> RobotEnvironment::ResetWaypoints(const robot_state_t& state, c
       for (size_t i = 0; i < targets.size(); ++i) {
         for (size_t c = 0; c < 3; ++c) targets[i].pos[c] = from[i].pos[c] + f * (to[i].pos[c] - from[i].pos[c]);
       }
+      // Two tips on a line between two poses are not always exactly one rigid
+      // body's (their distance shrinks while it turns): within kPathTolerance is the path.
       const sim::IkResult ik = sim::SolveIk(m, d, q, targets, rest);
-      if (!ik.converged) return;  // as far as it goes; the joint P-controller does the rest
+      if (ik.error > kPathTolerance) {  // as far as it goes; the joint P-controller does the rest
+        spdlog::warn("robot: the reset path stops at waypoint {} of {} (inverse kinematics {:.1f} mm off)", k, n,
+                     1e3 * ik.error);
+        return;
+      }
       q = ik.q;
       waypoints.push_back(q);
     }
