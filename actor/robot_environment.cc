@@ -28,6 +28,7 @@ constexpr auto kResetPeriod = std::chrono::milliseconds(20);   // the reset P-co
 constexpr auto kSceneRequestEvery = std::chrono::milliseconds(500);
 constexpr double kLiftStep = 0.01;                              // m between lift waypoints
 constexpr double kPathTolerance = 0.003;                        // m: a reset waypoint's tips within this of the line
+constexpr auto kHeldBeforeRecovery = std::chrono::milliseconds(1000);  // held still this long: leave the box face
 constexpr auto kWaypointTimeout = std::chrono::seconds(2);      // an intermediate waypoint not reached by then is passed
 constexpr double kRestSpeed = 0.02;                             // rad/s: "at rest"
 
@@ -222,6 +223,7 @@ std::vector<ArmQ> RobotEnvironment::ResetWaypoints(const robot_state_t& state, c
 bool RobotEnvironment::DriveThrough(const std::vector<ArmQ>& waypoints) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(std::llround(config_.reset_timeout_s * 1000));
   auto next = Clock::now();
+  auto held_since = Clock::time_point::max();
   for (size_t w = 0; w < waypoints.size(); ++w) {
     const bool last = w + 1 == waypoints.size();
     // An intermediate waypoint the arm cannot reach (a plug jammed in its
@@ -244,6 +246,16 @@ bool RobotEnvironment::DriveThrough(const std::vector<ArmQ>& waypoints) {
       }
       const auto state = FreshState();
       if (!state) return false;
+      // Held at a face of the gate's box: every joint limited, the arm still.
+      const auto status = watch_.status();
+      const bool held = status && MaxAbs(state->qd) < kRestSpeed &&
+                        std::all_of(std::begin(status->velocity_limited), std::end(status->velocity_limited) - 1,
+                                    [](bool b) { return b; });
+      held_since = held ? std::min(held_since, Clock::now()) : Clock::time_point::max();
+      if (Clock::now() - held_since > kHeldBeforeRecovery) {
+        LeaveBoxFace(*state, waypoints.back());
+        return false;  // replanned from where that leaves the arm
+      }
       const double error = MaxAbsDiff(waypoints[w], state->q);
       // Intermediate waypoints are passed through; the last one is reached at rest.
       if (error < config_.reset_tolerance * (last ? 1.0 : 3.0) && (!last || MaxAbs(state->qd) < kRestSpeed)) break;
@@ -258,6 +270,65 @@ bool RobotEnvironment::DriveThrough(const std::vector<ArmQ>& waypoints) {
   }
   Hold();
   return true;
+}
+
+void RobotEnvironment::LeaveBoxFace(const robot_state_t& state, const ArmQ& start) {
+  // The gate bounds where each joint alone could take the tool while
+  // braking, so at a face of its box it refuses any command in which one
+  // joint moves the tool outward -- even one that moves it inward overall,
+  // as a path back to the start does. A command along one axis's row of the
+  // tool Jacobian, q' = s sign(d_k) J_k^T, moves the tool along that axis
+  // with every joint's share in the same direction: the gate lets it through
+  // when that axis is the blocked one. Tried axis by axis (the largest
+  // distance to the start first) until the arm moves; then moved 1.5 s.
+  const mjModel* m = env_.model();
+  mjData* d = scratch_.get();
+  const int flange = mj_name2id(m, mjOBJ_BODY, "flange");
+  auto flange_at = [&](const ArmQ& q, std::vector<double>* jacp) {
+    for (int j = 0; j < 7; ++j) d->qpos[m->jnt_qposadr[j]] = q[static_cast<size_t>(j)];
+    sim::SetPassiveJointsToRest(m, d, 7);
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    if (jacp != nullptr) {
+      jacp->assign(3 * static_cast<size_t>(m->nv), 0.0);
+      mj_jacBody(m, d, jacp->data(), nullptr, flange);
+    }
+    return std::array<double, 3>{d->xpos[3 * flange], d->xpos[3 * flange + 1], d->xpos[3 * flange + 2]};
+  };
+  ArmQ q{};
+  std::copy(std::begin(state.q), std::end(state.q), q.begin());
+  std::vector<double> jac;
+  const auto goal = flange_at(start, nullptr);
+  const auto here = flange_at(q, &jac);
+  std::array<int, 3> axes{0, 1, 2};
+  std::sort(axes.begin(), axes.end(), [&](int a, int b) {
+    return std::abs(goal[static_cast<size_t>(a)] - here[static_cast<size_t>(a)]) >
+           std::abs(goal[static_cast<size_t>(b)] - here[static_cast<size_t>(b)]);
+  });
+  spdlog::warn("robot: the gate holds the arm at a face of its box (tool at {:.3f} {:.3f} {:.3f}); leaving it "
+               "along one axis", here[0], here[1], here[2]);
+  for (int k : axes) {
+    const double sign = goal[static_cast<size_t>(k)] >= here[static_cast<size_t>(k)] ? 1.0 : -1.0;
+    ArmQ qd{};
+    double largest = 1e-9;
+    for (size_t j = 0; j < 7; ++j) largest = std::max(largest, std::abs(jac[static_cast<size_t>(k) * static_cast<size_t>(m->nv) + j]));
+    for (size_t j = 0; j < 7; ++j) {
+      qd[j] = 0.5 * config_.reset_speed * sign * jac[static_cast<size_t>(k) * static_cast<size_t>(m->nv) + j] / largest;
+    }
+    auto until = Clock::now() + std::chrono::milliseconds(800);
+    bool moved = false;
+    while (Clock::now() < until && !interrupted() && GateProblem().empty()) {
+      Send(qd);
+      std::this_thread::sleep_for(kResetPeriod);
+      const auto now = FreshState();
+      if (!moved && now && MaxAbs(now->qd) > kRestSpeed) {
+        moved = true;
+        until = Clock::now() + std::chrono::milliseconds(1500);
+      }
+    }
+    if (moved) break;
+  }
+  Hold();
 }
 
 bool RobotEnvironment::ResetScene(uint64_t seed) {

@@ -87,6 +87,8 @@ class RobotEnvironment final : public sim::Environment {
   std::vector<std::array<double, 7>> ResetWaypoints(const ddpgfd_msgs::robot_state_t& state,
                                                     const std::array<double, 7>& start);
   bool ResetScene(uint64_t seed);
+  // Held at a face of the gate's box: a motion the gate lets through, away from it.
+  void LeaveBoxFace(const ddpgfd_msgs::robot_state_t& state, const std::array<double, 7>& start);
   std::vector<float> Observe(const ddpgfd_msgs::robot_state_t& state);
   std::string GateProblem() const;  // "" while the gate is usable
 
