@@ -124,6 +124,7 @@ add_dependencies(gate_loop_allocations_test ddpgfd_malloc_counter)
 ddpgfd_add_test(insertion_env_test SOURCES sim/insertion_env_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)
 ddpgfd_add_test(demo_log_test SOURCES msgs/demo_log_test.cc DEPS ddpgfd::demos LABELS sim)
 ddpgfd_add_test(robot_log_demos_test SOURCES tools/robot_log_demos_test.cc DEPS ddpgfd::demos LABELS sim)
+ddpgfd_add_test(scene_tool_test SOURCES tools/scene_tool_test.cc DEPS ddpgfd::robot_tools)
 
 # The architecture: the folder layering table (scripts/check_layers) holds for
 # the tree, the checker fails on planted forbidden includes, and the replay
