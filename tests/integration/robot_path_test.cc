@@ -186,16 +186,16 @@ TEST_F(RobotPath, SimTrainedPolicyInsertsThroughGateAndTwin) {
 TEST_F(RobotPath, RobotActorKilledTheArmRestsAndARestartResumes) {
   StartRobotStack();
   StartRobotActor({"--eval", "true"});
-  ASSERT_TRUE(WaitFor([&] { return reports_.size() >= 1; }, 60'000)) << "no episode in 60 s";
+  ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return reports_.size() >= 1; }, 60'000)) << "no episode in 60 s";
   // Mid-motion (an episode or a reset under way): kill -9.
-  ASSERT_TRUE(WaitFor([&] { return last_state_ && MaxSpeed(last_state_->qd) > 0.05; }, 20'000)) << "the arm never moved";
+  ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return last_state_ && MaxSpeed(last_state_->qd) > 0.05; }, 20'000)) << "the arm never moved";
   processes_["actor"]->Signal(SIGKILL);
   ASSERT_TRUE(processes_["actor"]->Wait(5000).has_value());
   const int64_t killed = MonotonicNs();
   // The gate's agent watchdog (300 ms) takes over and brings the arm to rest.
-  EXPECT_TRUE(WaitFor([&] { return last_status_ && last_status_->state == safety_status_t::STATE_AGENT_STALE; }, 1000))
+  EXPECT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return last_status_ && last_status_->state == safety_status_t::STATE_AGENT_STALE; }, 1000))
       << "the gate did not notice the silent agent";
-  EXPECT_TRUE(WaitFor([&] { return last_state_ && MaxSpeed(last_state_->qd) < 0.02; }, 2000)) << "the arm is not at rest";
+  EXPECT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return last_state_ && MaxSpeed(last_state_->qd) < 0.02; }, 2000)) << "the arm is not at rest";
   const double rest_s = static_cast<double>(MonotonicNs() - killed) * 1e-9;
   EXPECT_LT(rest_s, 2.0);
   // At rest it stays at rest while no one commands it.
@@ -207,7 +207,7 @@ TEST_F(RobotPath, RobotActorKilledTheArmRestsAndARestartResumes) {
   // A restarted actor (a new session, the same id) resumes: its episodes arrive, no fault.
   const size_t before = Reports();
   StartRobotActor({"--eval", "true"});
-  EXPECT_TRUE(WaitFor([&] { return reports_.size() >= before + 2; }, 60'000)) << "the restarted actor did not resume";
+  EXPECT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return reports_.size() >= before + 2; }, 60'000)) << "the restarted actor did not resume";
   MutexLock lock(mutex_);
   EXPECT_EQ(fault_statuses_, 0);
   EXPECT_EQ(out_of_range_, 0);
@@ -227,7 +227,7 @@ TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesO
   // A training robot actor (noise, never waiting), starting from the sim policy.
   StartRobotActor({"--n_step", "10", "--gamma", "0.97"});
   // It trains: the learner's weights reach it (a version >= 0 on its episodes).
-  ASSERT_TRUE(WaitFor([&] { return !reports_.empty() && reports_.back().policy_version >= 0; }, 120'000))
+  ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return !reports_.empty() && reports_.back().policy_version >= 0; }, 120'000))
       << "no episode acted with the learner's weights";
   // kill -9 the learner: the robot acts on with its last weights.
   processes_["learner"]->Signal(SIGKILL);
@@ -238,7 +238,7 @@ TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesO
     MutexLock lock(mutex_);
     version = reports_.back().policy_version;
   }
-  ASSERT_TRUE(WaitFor([&] { return reports_.size() >= at_kill + 2; }, 60'000)) << "the actor stopped with the learner";
+  ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return reports_.size() >= at_kill + 2; }, 60'000)) << "the actor stopped with the learner";
   {
     MutexLock lock(mutex_);
     for (size_t i = at_kill + 1; i < reports_.size(); ++i) EXPECT_GE(reports_[i].policy_version, version);
@@ -247,7 +247,7 @@ TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesO
   processes_["replay"]->Signal(SIGKILL);
   ASSERT_TRUE(processes_["replay"]->Wait(5000).has_value());
   at_kill = Reports();
-  ASSERT_TRUE(WaitFor([&] { return reports_.size() >= at_kill + 2; }, 60'000)) << "the actor stopped with the replay server";
+  ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return reports_.size() >= at_kill + 2; }, 60'000)) << "the actor stopped with the replay server";
   // The replay server restarts on its data directory: what the actor sent while it was down arrives.
   {
     MutexLock lock(mutex_);
@@ -255,7 +255,7 @@ TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesO
   }
   Start("replay", replay);
   Start("learner", learner);
-  ASSERT_TRUE(WaitFor([&] { return replay_stats_.has_value(); }, 30'000));
+  ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return replay_stats_.has_value(); }, 30'000));
   // Stop the actor; its last ACTOR_STATS counts what it sent (and, stopping, it waits for the acks).
   processes_["actor"]->Signal(SIGTERM);
   ASSERT_TRUE(processes_["actor"]->Wait(30'000).has_value());
