@@ -106,13 +106,51 @@ ActorService::ActorService(bus::Bus& bus, ActorServiceConfig config)
     MutexLock lock(mutex_);
     last_ack_progress_ns_ = MonotonicNs();
   }
+  if (config_.never_wait) sender_ = std::thread([this] { SendLoop(); });
   subscriptions_.push_back(bus_.Subscribe<ddpgfd_msgs::policy_weights_t>(bus::kPolicyWeights, [this](const auto& m) { OnWeights(m); }));
   if (!config_.eval) {
     subscriptions_.push_back(bus_.Subscribe<ddpgfd_msgs::transition_ack_t>(bus::kTransitionAck, [this](const auto& a) { OnAck(a); }));
   }
 }
 
-ActorService::~ActorService() { subscriptions_.clear(); }
+ActorService::~ActorService() {
+  subscriptions_.clear();
+  {
+    MutexLock lock(mutex_);
+    sender_stop_ = true;
+  }
+  outbox_wake_.notify_all();
+  if (sender_.joinable()) sender_.join();
+}
+
+void ActorService::Publish(ddpgfd_msgs::transition_batch_t batch) {
+  if (!config_.never_wait) {
+    if (Status s = batch_pub_.Publish(batch); !s.ok()) spdlog::warn("batch {}: {} (resent later)", batch.seq, s.message());
+    return;
+  }
+  // A robot actor hands batches to its sender thread: a reliable DDS write
+  // to a replay server that died blocks until the writer gives up on it
+  // (max_blocking_ms), and the arm must not wait for that.
+  {
+    MutexLock lock(mutex_);
+    outbox_.push_back(std::move(batch));
+  }
+  outbox_wake_.notify_all();
+}
+
+void ActorService::SendLoop() {
+  MutexLock lock(mutex_);
+  while (true) {
+    while (!sender_stop_ && outbox_.empty()) lock.Wait(outbox_wake_);
+    if (outbox_.empty()) return;  // stopping, everything handed to DDS
+    ddpgfd_msgs::transition_batch_t batch = std::move(outbox_.front());
+    outbox_.pop_front();
+    lock.Unlock();
+    if (Status s = batch_pub_.Publish(batch); !s.ok()) spdlog::warn("batch {}: {} (resent later)", batch.seq, s.message());
+    lock.Lock();
+    if (sender_stop_) outbox_.clear();  // stopping: what is left stays unacknowledged
+  }
+}
 
 void ActorService::Stop() {
   {
@@ -168,7 +206,7 @@ void ActorService::SendBatch(ddpgfd_msgs::transition_batch_t batch) {
     if (unacked_.empty()) last_ack_progress_ns_ = MonotonicNs();
     unacked_.emplace(batch.seq, batch);
   }
-  if (Status s = batch_pub_.Publish(batch); !s.ok()) spdlog::warn("batch {}: {} (resent later)", batch.seq, s.message());
+  Publish(std::move(batch));
 }
 
 void ActorService::ServiceWindow(bool wait) {
@@ -183,9 +221,7 @@ void ActorService::ServiceWindow(bool wait) {
       last_ack_progress_ns_ = MonotonicNs();
       lock.Unlock();
       spdlog::info("resending {} unacknowledged batch(es) from seq {}", copy.size(), copy.front().seq);
-      for (const auto& b : copy) {
-        if (Status s = batch_pub_.Publish(b); !s.ok()) spdlog::warn("batch {}: {} (resent later)", b.seq, s.message());
-      }
+      for (auto& b : copy) Publish(std::move(b));
       lock.Lock();
     }
     if (!wait || stop_ || unacked_.size() < static_cast<size_t>(config_.max_unacked)) return;

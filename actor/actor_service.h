@@ -3,6 +3,8 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <thread>
 #include <map>
 #include <memory>
 #include <string>
@@ -78,6 +80,9 @@ class ActorService {
   void OnWeights(const ddpgfd_msgs::policy_weights_t& m) EXCLUDES(mutex_);
   void OnAck(const ddpgfd_msgs::transition_ack_t& ack) EXCLUDES(mutex_);
   void SendBatch(ddpgfd_msgs::transition_batch_t batch) EXCLUDES(mutex_);
+  // Publishes a batch: at once (sim actors), or through the sender thread (never_wait).
+  void Publish(ddpgfd_msgs::transition_batch_t batch) EXCLUDES(mutex_);
+  void SendLoop() EXCLUDES(mutex_);
   // Waits while max_unacked batches are out (sim actors); resends stale ones.
   void ServiceWindow(bool wait) EXCLUDES(mutex_);
   void PublishStats(double steps_per_s, bool waiting) EXCLUDES(mutex_);
@@ -97,6 +102,9 @@ class ActorService {
   int64_t server_id_ GUARDED_BY(mutex_) = 0;  // of the replay server that acknowledged last
   int64_t last_ack_progress_ns_ GUARDED_BY(mutex_) = 0;
   int64_t weights_rejected_ GUARDED_BY(mutex_) = 0;
+  std::deque<ddpgfd_msgs::transition_batch_t> outbox_ GUARDED_BY(mutex_);  // never_wait: for the sender thread
+  bool sender_stop_ GUARDED_BY(mutex_) = false;
+  std::condition_variable outbox_wake_;
 
   std::atomic<int64_t> env_steps_{0};
   int64_t episodes_ = 0;
@@ -108,6 +116,7 @@ class ActorService {
   bus::Publisher<ddpgfd_msgs::episode_report_t> report_pub_;
   bus::Publisher<ddpgfd_msgs::actor_stats_t> stats_pub_;
   int64_t report_seq_ = 0, stats_seq_ = 0;
+  std::thread sender_;  // never_wait only
   std::vector<bus::Subscription> subscriptions_;  // last: they go first
 };
 

@@ -316,6 +316,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   std::string failure;
   int gate_faults = 0, auto_clears = 0;
   int64_t last_fault_utime = 0;
+  bool was_fault = false;
   struct sigaction on_interrupt{};
   on_interrupt.sa_handler = OnInterrupt;
   sigemptyset(&on_interrupt.sa_mask);
@@ -336,8 +337,11 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     std::string gate_text;
     if (ro.enabled) {
       const auto status = robot_watch->status();
-      if (status && status->state == ddpgfd_msgs::safety_status_t::STATE_FAULT) {
-        if (status->state_since_utime != last_fault_utime) {
+      const bool fault = status && status->state == ddpgfd_msgs::safety_status_t::STATE_FAULT;
+      if (fault) {
+        // A fault is counted once: when the gate enters FAULT (a fault that
+        // follows a clear within the second begins at another tick).
+        if (!was_fault || status->state_since_utime != last_fault_utime) {
           last_fault_utime = status->state_since_utime;
           ++gate_faults;
           if (progress) progress("the safety gate FAULTed (code " + std::to_string(status->fault_code) + ")");
@@ -348,6 +352,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
           auto_clears += robot_tools::ClearFault(bus, clear) == 0 ? 1 : 0;
         }
       }
+      was_fault = fault;
       static const char* const kStates[] = {"HOLD", "OK", "AGENT_STALE", "FAULT"};
       gate_text = status && status->state >= 0 && status->state <= 3 ? kStates[status->state] : "?";
     }
