@@ -293,7 +293,8 @@ void RobotEnvironment::LeaveBoxFace(const robot_state_t& state, const ArmQ& star
       jacp->assign(3 * static_cast<size_t>(m->nv), 0.0);
       mj_jacBody(m, d, jacp->data(), nullptr, flange);
     }
-    return std::array<double, 3>{d->xpos[3 * flange], d->xpos[3 * flange + 1], d->xpos[3 * flange + 2]};
+    const double* x = d->xpos + ptrdiff_t{3} * flange;
+    return std::array<double, 3>{x[0], x[1], x[2]};
   };
   ArmQ q{};
   std::copy(std::begin(state.q), std::end(state.q), q.begin());
