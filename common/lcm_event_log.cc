@@ -16,6 +16,12 @@ uint64_t BigEndian(const uint8_t* p, int bytes) {
   return v;
 }
 
+void PutBigEndian(uint64_t v, int bytes, std::vector<uint8_t>* out) {
+  for (int i = bytes - 1; i >= 0; --i) out->push_back(static_cast<uint8_t>(v >> (8 * i)));
+}
+
+constexpr uint8_t kSyncBytes[4] = {0xED, 0xA1, 0xDA, 0x01};
+
 }  // namespace
 
 LcmEventLogReader::LcmEventLogReader(const std::string& path) : path_(path) {
@@ -43,9 +49,8 @@ LcmEventLogReader::Result LcmEventLogReader::Next(Event* event) {
   uint8_t header[kHeaderBytes];
   const auto got = static_cast<int64_t>(std::fread(header, 1, static_cast<size_t>(std::min(left, kHeaderBytes)), file_));
   // What there is of the sync word must be the sync word: else this is no event (junk, not a log).
-  const uint8_t sync[4] = {0xED, 0xA1, 0xDA, 0x01};
   for (int64_t i = 0; i < std::min<int64_t>(got, 4); ++i) {
-    if (header[i] != sync[i]) return finish(Result::kCorrupt);
+    if (header[i] != kSyncBytes[i]) return finish(Result::kCorrupt);
   }
   if (got < kHeaderBytes) return finish(Result::kTruncated);
   const auto channel_len = static_cast<int64_t>(static_cast<int32_t>(BigEndian(header + 20, 4)));
@@ -64,6 +69,43 @@ LcmEventLogReader::Result LcmEventLogReader::Next(Event* event) {
   }
   offset_ += kHeaderBytes + channel_len + data_len;
   return Result::kEvent;
+}
+
+// A linear scan in 64 KiB blocks; a sync word may straddle two blocks, so
+// each block after the first starts 3 bytes early.
+bool LcmEventLogReader::SkipToNextSync() {
+  int64_t from = offset_ + 1;
+  std::vector<uint8_t> block(64 * 1024);
+  while (from + 4 <= size_) {
+    if (std::fseek(file_, from, SEEK_SET) != 0) break;
+    const int64_t want = std::min<int64_t>(static_cast<int64_t>(block.size()), size_ - from);
+    const auto got = static_cast<int64_t>(std::fread(block.data(), 1, static_cast<size_t>(want), file_));
+    if (got < 4) break;
+    const uint8_t* begin = block.data();
+    const uint8_t* end = begin + got;
+    const uint8_t* hit = std::search(begin, end, std::begin(kSyncBytes), std::end(kSyncBytes));
+    if (hit != end) {
+      offset_ = from + (hit - begin);
+      done_ = false;
+      return std::fseek(file_, offset_, SEEK_SET) == 0;
+    }
+    from += got - 3;
+  }
+  offset_ = size_;
+  done_ = true;
+  last_ = Result::kEnd;
+  return false;
+}
+
+void EncodeLcmEvent(int64_t number, int64_t utime, const std::string& channel, const uint8_t* data, int32_t size,
+                    std::vector<uint8_t>* out) {
+  out->insert(out->end(), std::begin(kSyncBytes), std::end(kSyncBytes));
+  PutBigEndian(static_cast<uint64_t>(number), 8, out);
+  PutBigEndian(static_cast<uint64_t>(utime), 8, out);
+  PutBigEndian(static_cast<uint32_t>(channel.size()), 4, out);
+  PutBigEndian(static_cast<uint32_t>(size), 4, out);
+  out->insert(out->end(), channel.begin(), channel.end());
+  out->insert(out->end(), data, data + size);
 }
 
 }  // namespace ddpgfd

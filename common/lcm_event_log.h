@@ -43,6 +43,11 @@ class LcmEventLogReader {
   // (the file ends inside the event) or kCorrupt (no sync word, a negative
   // or oversized length). After anything but kEvent, Next keeps returning it.
   Result Next(Event* event);
+  // After a failed Next: moves to the next sync word past the failed event's
+  // first byte (a damaged region is skipped, the events after it are read
+  // again) and returns true, or returns false at the end of the file. The
+  // bytes between are the caller's to report: offset() before and after.
+  bool SkipToNextSync();
   int64_t offset() const { return offset_; }  // where the next (or the failed) event starts
   int64_t file_size() const { return size_; }
   const std::string& path() const { return path_; }
@@ -54,5 +59,11 @@ class LcmEventLogReader {
   bool done_ = false;
   Result last_ = Result::kEnd;
 };
+
+// One event in the same format, appended to `out` (the writer's half: one
+// write() of these bytes is the whole event, so a failed write can be cut
+// off at the event's first byte).
+void EncodeLcmEvent(int64_t number, int64_t utime, const std::string& channel, const uint8_t* data, int32_t size,
+                    std::vector<uint8_t>* out);
 
 }  // namespace ddpgfd

@@ -47,10 +47,14 @@ void ReplayService::IngestLoop() {
       if (stop_) return;
     }
     lock.Unlock();
-    keys.clear();
-    for (const auto& t : transitions) keys.push_back(replay_->Add(t));
-    // Logged (refused ones too, for their seq) before the acknowledgement.
+    // Logged (refused ones too, for their seq) before it is stored or
+    // acknowledged: a batch the log refused (disk full) is neither, and its
+    // resend is stored once.
     const Status logged = log_ ? log_->Append(batch) : Status::Ok();
+    keys.clear();
+    if (logged.ok()) {
+      for (const auto& t : transitions) keys.push_back(replay_->Add(t));
+    }
     lock.Lock();
     for (const ReplayKey& key : keys) {
       const auto i = static_cast<size_t>(key.slot);
@@ -61,11 +65,19 @@ void ReplayService::IngestLoop() {
       sent_utime_[i] = batch.utime;
       sampled_once_[i] = 0;
     }
-    limiter_.Inserted(static_cast<int64_t>(transitions.size()));
     if (!logged.ok()) {
-      spdlog::error("{}; batch {} of actor {} is not acknowledged", logged.message(), batch.seq, batch.actor_id);
+      // Once per outage, not per batch: the actors resend until there is space.
+      if (counters_.log_failures++ == logged_failures_) {
+        spdlog::error("{}; batch {} of actor {} is not acknowledged (the actors resend; samples are still served)",
+                      logged.message(), batch.seq, batch.actor_id);
+      }
       continue;
     }
+    if (counters_.log_failures > logged_failures_) {
+      spdlog::info("the transition log takes batches again ({} refused meanwhile)", counters_.log_failures - logged_failures_);
+      logged_failures_ = counters_.log_failures;
+    }
+    limiter_.Inserted(static_cast<int64_t>(transitions.size()));
     if (converted.ok()) {
       counters_.batches_stored++;
       counters_.transitions_stored += static_cast<int64_t>(transitions.size());

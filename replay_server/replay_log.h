@@ -1,10 +1,9 @@
 #pragma once
 
-#include <lcm/eventlog.h>
-
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "lcmtypes/ddpgfd_msgs/transition_batch_t.hpp"
@@ -14,34 +13,44 @@ namespace ddpgfd::replay {
 // The replay server's append-only log of ingested agent transitions: an LCM
 // event log (channel TRANSITIONS, one transition_batch_t per event), so
 // lcm-logplayer and lcm-spy read it too. Every Append reaches the kernel before
-// it returns (fflush), so it survives kill -9 of the server; fdatasync runs at
-// most every sync_interval_ms for power loss.
+// it returns (one write() per event), so it survives kill -9 of the server;
+// fdatasync runs at most every sync_interval_ms for power loss.
 class ReplayLog {
  public:
   // Opens or creates `path`. Every intact event already in it goes to
-  // `on_batch`, in order; a torn last event (a crash mid-write) is cut off.
-  // Throws StartupError when the file cannot be opened or holds an event
-  // that is not a transition batch.
+  // `on_batch`, in order, with every length checked against the file
+  // (common/lcm_event_log.h). A damaged region (a flipped byte, an event
+  // that does not decode) is skipped up to the next intact event and
+  // counted; damage that runs to the end (a crash mid-write) is cut off.
+  // Throws StartupError when the file cannot be opened or its first event
+  // is on another channel (not a replay log).
   ReplayLog(const std::string& path, const std::function<void(const ddpgfd_msgs::transition_batch_t&)>& on_batch,
             int64_t sync_interval_ms = 1000);
   ~ReplayLog();
   ReplayLog(const ReplayLog&) = delete;
   ReplayLog& operator=(const ReplayLog&) = delete;
 
-  // An error when the write failed (disk full): the batch must not be acknowledged.
+  // An error when the write failed (disk full): what it wrote is cut off
+  // again, so the log ends with a whole event and the next Append (once
+  // there is space) follows it; the batch must not be acknowledged.
   Status Append(const ddpgfd_msgs::transition_batch_t& batch);
 
   int64_t restored_batches() const { return restored_batches_; }
-  int64_t torn_bytes() const { return torn_bytes_; }  // cut off at open
+  int64_t torn_bytes() const { return torn_bytes_; }          // cut off at the end at open
+  int64_t skipped_bytes() const { return skipped_bytes_; }    // damaged regions skipped at open
+  int64_t damaged_regions() const { return damaged_regions_; }
+  int64_t failed_appends() const { return failed_appends_; }
 
  private:
   std::string path_;
-  lcm_eventlog_t* log_ = nullptr;
+  int fd_ = -1;
+  int64_t end_ = 0;          // the file's size: the end of its last whole event
+  int64_t next_number_ = 0;  // the LCM event number of the next event
   int64_t sync_interval_ms_;
   int64_t last_sync_ms_ = 0;
   int64_t restored_batches_ = 0;
-  int64_t torn_bytes_ = 0;
-  std::vector<uint8_t> buffer_;
+  int64_t torn_bytes_ = 0, skipped_bytes_ = 0, damaged_regions_ = 0, failed_appends_ = 0;
+  std::vector<uint8_t> data_, event_;
 };
 
 }  // namespace ddpgfd::replay

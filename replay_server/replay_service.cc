@@ -144,6 +144,11 @@ void ReplayService::RestoreFromDisk() {
                  "cut {} torn bytes",
                  restored_batches_, limiter_.inserted(), next_seq_.size(), log_path, applied, log_->torn_bytes());
   }
+  if (log_->damaged_regions() > 0) {
+    spdlog::warn("{}: skipped {} damaged region(s), {} bytes, between intact batches (the batches in them are lost; "
+                 "the log is otherwise damaged on disk: check the disk)",
+                 log_path, log_->damaged_regions(), log_->skipped_bytes());
+  }
 }
 
 Status ReplayService::Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const {

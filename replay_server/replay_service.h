@@ -56,6 +56,7 @@ struct ReplayServiceCounters {
   int64_t bad_requests = 0;
   int64_t responses = 0;
   int64_t priority_updates = 0;
+  int64_t log_failures = 0;          // appends the transition log refused (disk full): not stored, not acknowledged
 };
 
 // The standalone prioritized replay (DESIGN.md): demonstrations loaded at
@@ -122,6 +123,7 @@ class ReplayService {
   std::deque<ddpgfd_msgs::sample_request_t> pending_requests_ GUARDED_BY(mutex_);
   std::map<int32_t, int64_t> next_seq_ GUARDED_BY(mutex_);  // per actor
   ReplayServiceCounters counters_ GUARDED_BY(mutex_);
+  int64_t logged_failures_ GUARDED_BY(mutex_) = 0;  // log_failures when the log last took a batch
   bool inserts_blocked_ GUARDED_BY(mutex_) = false;
   bool samples_blocked_ GUARDED_BY(mutex_) = false;
   // Per agent slot: when its batch was sent (actor's utime), and whether it

@@ -54,6 +54,7 @@ GateService::GateService(bus::Bus& bus, GateConfig config, const GateKeys& keys,
       state_receiver_(bus::kRobotState.name, keys.driver, config_.driver_ids, &state_counters_),
       command_receiver_(bus::kAgentCommand.name, keys.actor, config_.actor_ids, &command_counters_),
       control_receiver_(bus::kSafetyControl.name, keys.operator_key, config_.operator_ids, &control_counters_),
+      force_run_(config_.Supervisor()),
       command_publisher_(bus.MakePublisher(bus::kRobotCommand)),
       status_publisher_(bus.MakePublisher(bus::kSafetyStatus)),
       command_sender_(bus::kRobotCommand.name, keys.safety, config_.id, session_id_),
@@ -106,6 +107,7 @@ void GateService::OnState(const robot_state_t& m) {
   CopyJoints(m.qd, s.qd);
   CopyJoints(m.tau_ext, s.tau_ext);
   std::copy(std::begin(m.f_ext), std::end(m.f_ext), s.f_ext.begin());
+  force_run_.Observe(&s);
   mail.utime = m.utime;
   loop_.state_mailbox().Publish(mail);
   states_taken_.fetch_add(1, std::memory_order_relaxed);

@@ -58,6 +58,7 @@ class GateService {
   msgs::SignedReceiver<ddpgfd_msgs::safety_control_t> control_receiver_;
   std::atomic<int64_t> other_session_{0}, bad_mode_{0}, commands_taken_{0}, states_taken_{0};
   int64_t command_serial_ = 0, clear_serial_ = 0;  // each written by one I/O thread
+  ForceRun force_run_;                             // the state I/O thread's: it sees every state
   rt::LatencyHistogram state_to_command_us_;       // written by the publisher thread
   bus::Publisher<ddpgfd_msgs::robot_command_t> command_publisher_;
   bus::Publisher<ddpgfd_msgs::safety_status_t> status_publisher_;

@@ -49,26 +49,49 @@ void Supervisor::Latch(FaultCode code, int64_t now_us) {
   Enter(GateState::kFault, now_us);
 }
 
-bool Supervisor::ForceOver(const RobotStateInput& s) const {
+bool ForceOver(const SupervisorConfig& config, const RobotStateInput& s) {
   const double force = std::sqrt(s.f_ext[0] * s.f_ext[0] + s.f_ext[1] * s.f_ext[1] + s.f_ext[2] * s.f_ext[2]);
-  if (!(force <= config_.max_force_n)) return true;  // NaN counts as over
+  if (!(force <= config.max_force_n)) return true;  // NaN counts as over
   for (size_t j = 0; j < kJoints; ++j) {
-    if (!(std::abs(s.tau_ext[j]) <= config_.max_tau_ext[j])) return true;
+    if (!(std::abs(s.tau_ext[j]) <= config.max_tau_ext[j])) return true;
   }
   return false;
 }
 
-// Over the thresholds for force_time_us of the state stream's own receive
-// times: one state over is not enough, a run of them is.
+namespace {
+// The driver's measurement time on the loop's clock.
+int64_t MeasuredUs(const RobotStateInput& s) { return s.received_us - s.age_at_receipt_us; }
+}  // namespace
+
+void ForceRun::Observe(RobotStateInput* s) {
+  if (!ForceOver(config_, *s)) {
+    since_us_ = -1;
+  } else if (since_us_ < 0 || MeasuredUs(*s) < since_us_) {
+    since_us_ = MeasuredUs(*s);
+  }
+  s->force_over_since_us = since_us_;
+}
+
+// Over the thresholds for force_time_us of the arm's own time: one state
+// over is not enough, a run of them is. The run is timed by the driver's
+// measurement times (receive time minus age at receipt: the driver's stamp
+// on this loop's clock), not by receive times: delivery jitter on the
+// first state of the run would otherwise add a whole state period now and
+// then (measured on the twin: 5.2 ms or 6.1-7.3 ms for the same push).
+// The run a ForceRun on every state reports is the one that counts (it saw
+// the states the loop missed, over or under); the loop's own run of the
+// states it sees stands in where nothing watched.
 void Supervisor::WatchForce(const RobotStateInput& s) {
   if (s.seq == force_state_seq_) return;
   force_state_seq_ = s.seq;
-  if (!ForceOver(s)) {
+  if (!ForceOver(config_, s)) {
     force_over_since_us_ = -1;
     return;
   }
-  if (force_over_since_us_ < 0) force_over_since_us_ = s.received_us;
-  if (s.received_us - force_over_since_us_ >= config_.force_time_us) Latch(FaultCode::kForce, s.received_us);
+  const int64_t measured_us = MeasuredUs(s);
+  if (force_over_since_us_ < 0 || measured_us < force_over_since_us_) force_over_since_us_ = measured_us;
+  const int64_t since_us = s.force_over_since_us >= 0 ? s.force_over_since_us : force_over_since_us_;
+  if (measured_us - since_us >= config_.force_time_us) Latch(FaultCode::kForce, s.received_us);
 }
 
 void Supervisor::TakeCommand(const TickInput& in) {
@@ -100,7 +123,7 @@ bool Supervisor::CommandFresh(int64_t now_us) const {
 
 bool Supervisor::CauseGone(const RobotStateInput& s) const {
   switch (fault_) {
-    case FaultCode::kForce: return !ForceOver(s);
+    case FaultCode::kForce: return !ForceOver(config_, s);
     case FaultCode::kHardLimit:
       for (int j = 0; j < kJoints; ++j) {
         const double q = s.q[static_cast<size_t>(j)];

@@ -66,6 +66,10 @@ struct RobotStateInput {
   DriverMode mode = DriverMode::kIdle;
   JointArray q{}, qd{}, tau_ext{};
   std::array<double, 6> f_ext{};
+  // The measurement time (this loop's clock) of the first state of the run
+  // over the force thresholds that this state ends, from a ForceRun that saw
+  // every state; -1 when this state is not over (or nothing watched).
+  int64_t force_over_since_us = -1;
 };
 struct AgentCommandInput {
   bool valid = false;
@@ -103,6 +107,26 @@ struct SupervisorCounters {
   int64_t clears_granted = 0, clears_refused = 0;
 };
 
+// One state over the force thresholds: |f_ext| (force part) or a joint's
+// |tau_ext| (NaN counts as over).
+bool ForceOver(const SupervisorConfig& config, const RobotStateInput& s);
+
+// The run of states over the force thresholds, watched on every state the
+// driver sends (the gate's state I/O thread). The loop sees only the newest
+// state at each tick, so two states arriving within one tick would hide the
+// run's first from it: measured on the twin, a 40 N push then faulted a
+// state period late (6.1 ms instead of 5.2). Pure; no allocation.
+class ForceRun {
+ public:
+  explicit ForceRun(const SupervisorConfig& config) : config_(config) {}
+  // Sets s->force_over_since_us.
+  void Observe(RobotStateInput* s);
+
+ private:
+  SupervisorConfig config_;
+  int64_t since_us_ = -1;
+};
+
 class Supervisor {
  public:
   Supervisor(const SupervisorConfig& config, const JointLimits& limits) : config_(config), limits_(limits) {}
@@ -122,7 +146,6 @@ class Supervisor {
   void WatchForce(const RobotStateInput& s);
   void HandleClear(const TickInput& in, bool state_fresh);
   bool CauseGone(const RobotStateInput& s) const;
-  bool ForceOver(const RobotStateInput& s) const;
   bool CommandFresh(int64_t now_us) const;
 
   SupervisorConfig config_;

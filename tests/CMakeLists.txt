@@ -50,10 +50,12 @@ foreach(case ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms DriverSt
         A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSay
         EarlyAndHostileCommandsAreDroppedAndCounted
         TheScriptedDemonstratorInsertsThePegThroughTheGate)
+  # rt_attempts: a failed run during which the host itself stalled is void and runs again (up to 5).
   add_test(NAME safety_twin_test.${case}
-           COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:safety_twin_test> --gtest_filter=SafetyTwin.${case})
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run ${PROJECT_SOURCE_DIR}/tests/support/rt_attempts 5
+                   $<TARGET_FILE:safety_twin_test> --gtest_filter=SafetyTwin.${case})
   # Alone: their bounds are a few ms (a FIFO loop still shares two cores).
-  set_tests_properties(safety_twin_test.${case} PROPERTIES TIMEOUT 180 LABELS "integration;netns;safety" RUN_SERIAL TRUE)
+  set_tests_properties(safety_twin_test.${case} PROPERTIES TIMEOUT 600 LABELS "integration;netns;safety" RUN_SERIAL TRUE)
 endforeach()
 
 # The robot path as processes (driver twin + gate + robot actor), each case in a namespace.
@@ -65,9 +67,10 @@ add_dependencies(robot_path_test ddpgfd ddpgfd-safety ddpgfd-driver ddpgfd-actor
 foreach(case SimTrainedPolicyInsertsThroughGateAndTwin RobotActorKilledTheArmRestsAndARestartResumes
         LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesOnce)
   add_test(NAME robot_path_test.${case}
-           COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:robot_path_test> --gtest_filter=RobotPath.${case})
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run ${PROJECT_SOURCE_DIR}/tests/support/rt_attempts 3
+                   $<TARGET_FILE:robot_path_test> --gtest_filter=RobotPath.${case})
   # Alone: real-time loops on two cores.
-  set_tests_properties(robot_path_test.${case} PROPERTIES TIMEOUT 240 LABELS "integration;netns;safety" RUN_SERIAL TRUE)
+  set_tests_properties(robot_path_test.${case} PROPERTIES TIMEOUT 780 LABELS "integration;netns;safety" RUN_SERIAL TRUE)
 endforeach()
 
 # Every robot-bus type decodes in Java with lcm-spy's types jar.

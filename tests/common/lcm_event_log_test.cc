@@ -118,6 +118,50 @@ TEST_F(LcmEventLogTest, JunkAndNegativeLengthsAreCorrupt) {
   EXPECT_EQ(reader.Next(&e), Result::kCorrupt);
 }
 
+TEST_F(LcmEventLogTest, AfterDamageTheNextSyncWordResumesReading) {
+  auto bytes = Read(WriteTwoEvents());
+  // Event one's data length claims 0x7fffffff; 5 junk bytes between the events.
+  bytes[24] = 0x7f;
+  bytes[25] = bytes[26] = bytes[27] = 0xff;
+  bytes.insert(bytes.begin() + 32, {9, 9, 9, 9, 9});
+  Write(Path("damaged.lcmlog"), bytes);
+  LcmEventLogReader reader(Path("damaged.lcmlog"));
+  LcmEventLogReader::Event e;
+  ASSERT_EQ(reader.Next(&e), Result::kTruncated);
+  ASSERT_TRUE(reader.SkipToNextSync());
+  EXPECT_EQ(reader.offset(), 37);  // 32 bytes of event one + 5 of junk skipped
+  ASSERT_EQ(reader.Next(&e), Result::kEvent);
+  EXPECT_EQ(e.channel, "BB");
+  EXPECT_EQ(e.offset, 37);
+  EXPECT_EQ(reader.Next(&e), Result::kEnd);
+  EXPECT_FALSE(reader.SkipToNextSync());
+  EXPECT_EQ(reader.offset(), 67);
+}
+
+TEST_F(LcmEventLogTest, ASyncWordAcrossTwoScanBlocksIsFound) {
+  // 64 KiB scan blocks: the sync word of the event after the junk starts 2
+  // bytes before the first block's end (the scan starts at offset 1).
+  const auto good = Read(WriteTwoEvents());
+  std::vector<uint8_t> bytes(65'535, 0);
+  bytes.insert(bytes.end(), good.begin() + 32, good.end());
+  Write(Path("far.lcmlog"), bytes);
+  LcmEventLogReader reader(Path("far.lcmlog"));
+  LcmEventLogReader::Event e;
+  ASSERT_EQ(reader.Next(&e), Result::kCorrupt);
+  ASSERT_TRUE(reader.SkipToNextSync());
+  EXPECT_EQ(reader.offset(), 65'535);
+  ASSERT_EQ(reader.Next(&e), Result::kEvent);
+  EXPECT_EQ(e.channel, "BB");
+}
+
+TEST_F(LcmEventLogTest, EncodedEventsAreTheBytesLcmWrites) {
+  std::vector<uint8_t> bytes;
+  const uint8_t data[3] = {1, 2, 3};
+  EncodeLcmEvent(0, 100, "A", data, 3, &bytes);
+  EncodeLcmEvent(1, 200, "BB", data, 0, &bytes);
+  EXPECT_EQ(bytes, Read(WriteTwoEvents()));
+}
+
 TEST_F(LcmEventLogTest, MissingFileIsAStartupErrorAndEmptyFileIsEnd) {
   EXPECT_THROW(LcmEventLogReader(Path("missing.lcmlog")), StartupError);
   Write(Path("empty.lcmlog"), {});

@@ -25,6 +25,7 @@
 #include "common/mutex.h"
 #include "common/process/child_process.h"
 #include "common/time.h"
+#include "tests/support/host_stall_probe.h"
 #include "tests/support/test_files.h"
 #include "msgs/robot_bus_auth.h"
 #include "msgs/robot_bus_endpoint.h"
@@ -92,6 +93,7 @@ class SafetyTwin : public ::testing::Test {
       }
     }
     if (!HasFailure()) fs::remove_all(dir_);
+    if (HasFailure()) probe_.Report();  // a HOST-STALL line makes the run void (rt_attempts)
   }
   static std::string Tail(const std::string& s) { return s.size() > 3000 ? s.substr(s.size() - 3000) : s; }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
@@ -222,6 +224,7 @@ class SafetyTwin : public ::testing::Test {
   msgs::Key safety_key_{}, driver_key_{}, actor_key_{}, operator_key_{};
   std::unique_ptr<bus::Bus> bus_;
   std::vector<bus::Subscription> subscriptions_;
+  testing::HostStallProbe probe_;  // from the fixture's construction to its end
   std::map<std::string, std::unique_ptr<ChildProcess>> processes_;
   Mutex mutex_;
   std::vector<robot_state_t> states_ GUARDED_BY(mutex_);
@@ -306,6 +309,12 @@ TEST_F(SafetyTwin, A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSa
     }
   }
   ASSERT_GT(push, 0) << "the twin never reported the push";
+  std::printf("|f_ext| from the push on (ms after it: N):");
+  for (const auto& s : StatesSince(push)) {
+    if (s.utime > push + 8 * kMs) break;
+    std::printf(" %.1f: %.0f", Ms(s.utime - push), std::sqrt(s.f_ext[0] * s.f_ext[0] + s.f_ext[1] * s.f_ext[1] + s.f_ext[2] * s.f_ext[2]));
+  }
+  std::printf("\n");
   std::printf("40 N push: FAULT_FORCE after %.1f ms\n", Ms(fault->state_since_utime - push));
   EXPECT_LE(fault->state_since_utime - push, 7 * kMs);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));

@@ -15,15 +15,21 @@ constexpr int64_t kMs = 1000;  // us
 // Drives a supervisor tick by tick (1 ms) with a state stream and commands.
 class Rig {
  public:
-  Rig() : supervisor_(SupervisorConfig{}, SawyerLimits()) {
+  Rig() : supervisor_(SupervisorConfig{}, SawyerLimits()), force_run_(SupervisorConfig{}) {
     in_.state.q = {0.0, -0.5, 0.0, 1.0, 0.0, 0.5, 0.0};
     in_.state.mode = DriverMode::kVelocity;
   }
   // A state received now.
-  void State() {
+  void State() { Deliver(now_, now_); }
+  // A state measured at `measured_us`, received at `received_us`, watched by
+  // the ForceRun as the gate's state I/O thread does (the loop sees it at
+  // its next Tick, unless another state arrives first).
+  void Deliver(int64_t measured_us, int64_t received_us) {
     in_.state.valid = true;
-    in_.state.received_us = now_;
+    in_.state.received_us = received_us;
+    in_.state.age_at_receipt_us = received_us - measured_us;
     in_.state.seq++;
+    force_run_.Observe(&in_.state);
   }
   // A command received now, `age_us` old by its own timestamp.
   void Command(double qd0 = 0.1, int64_t age_us = 1 * kMs) {
@@ -60,6 +66,7 @@ class Rig {
 
  private:
   Supervisor supervisor_;
+  ForceRun force_run_;
   TickInput in_;
   int64_t now_ = 0;
   Decision last_;
@@ -210,6 +217,53 @@ TEST(GateSupervisor, ExternalForceFaultsAfter5msOverTheThreshold) {
   torque.state().tau_ext[6] = 5.0;
   torque.RunUntil(torque.now() + 1 * kMs);
   EXPECT_EQ(torque.RunUntil(torque.now() + 5 * kMs).fault, FaultCode::kForce);
+}
+
+TEST(GateSupervisor, ForceRunIsTimedByTheDriversMeasurementsNotByDelivery) {
+  Rig rig;
+  StartMoving(rig);
+  rig.state().f_ext = {40, 0, 0, 0, 0, 0};
+  // The first state over the threshold, measured at t0, arrives 0.8 ms late
+  // (seen at the tick t0 + 1 ms); the states after it arrive on time.
+  const int64_t t0 = rig.now() + kMs;
+  rig.RunUntil(t0, false);
+  rig.RunUntil(t0 + kMs, false);
+  rig.Deliver(t0, t0 + 800);
+  EXPECT_EQ(rig.Tick().state, GateState::kOk);
+  // Measured 4 ms over: no fault. The state measured at t0 + 5 ms completes
+  // the 5 ms (timed by receipt, the run would be 4.2 ms long there).
+  EXPECT_EQ(rig.RunUntil(t0 + 4 * kMs).state, GateState::kOk);
+  const Decision d = rig.RunUntil(t0 + 5 * kMs);
+  EXPECT_EQ(d.state, GateState::kFault);
+  EXPECT_EQ(d.fault, FaultCode::kForce);
+  EXPECT_EQ(rig.supervisor().state_since_us(), t0 + 5 * kMs);  // the time the completing state arrived
+}
+
+TEST(GateSupervisor, ForceRunStartsAtAStateTheLoopNeverSaw) {
+  Rig rig;
+  StartMoving(rig);
+  rig.state().f_ext = {40, 0, 0, 0, 0, 0};
+  // The states measured at t0 and t0 + 1 ms both arrive before the tick at
+  // t0 + 1 ms: the loop sees only the second, the run began at the first.
+  const int64_t t0 = rig.now() + kMs;
+  rig.RunUntil(t0, false);
+  rig.Deliver(t0, t0 + 300);
+  rig.RunUntil(t0 + kMs, false);
+  rig.Deliver(t0 + kMs, t0 + kMs);
+  EXPECT_EQ(rig.Tick().state, GateState::kOk);
+  EXPECT_EQ(rig.RunUntil(t0 + 4 * kMs).state, GateState::kOk);
+  EXPECT_EQ(rig.RunUntil(t0 + 5 * kMs).fault, FaultCode::kForce);  // not a state period later
+  // A state under the threshold ends the run: the next one starts anew.
+  Rig again;
+  StartMoving(again);
+  again.state().f_ext = {40, 0, 0, 0, 0, 0};
+  again.RunUntil(again.now() + 3 * kMs);
+  again.state().f_ext = {};
+  again.Deliver(again.now(), again.now());  // unseen by the loop
+  again.state().f_ext = {40, 0, 0, 0, 0, 0};
+  const int64_t t1 = again.now() + kMs;
+  EXPECT_EQ(again.RunUntil(t1 + 4 * kMs).state, GateState::kOk);
+  EXPECT_EQ(again.RunUntil(t1 + 5 * kMs).fault, FaultCode::kForce);
 }
 
 TEST(GateSupervisor, ClearNeedsAnOldFaultRestAndTheCauseGoneThenHoldsUntilANewCommand) {
