@@ -47,7 +47,15 @@ void RunUntilTerminationSignal(const std::function<void()>& run, const std::func
     }
     stop();
   });
-  run();
+  // An exception out of run() still ends the watcher first: a joinable
+  // std::thread destroyed while it propagates would abort the process.
+  try {
+    run();
+  } catch (...) {
+    done = true;
+    watcher.join();
+    throw;
+  }
   done = true;
   watcher.join();
 }

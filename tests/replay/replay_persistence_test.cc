@@ -1,11 +1,16 @@
 // The replay server's pieces that decide what survives and how fast data
 // flows: the rate limiter, the transition log, the priority snapshots.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 
+#include "common/error.h"
+#include "common/lcm_event_log.h"
 #include "replay_server/priority_snapshot.h"
 #include "replay_server/rate_limiter.h"
 #include "replay_server/replay_log.h"
@@ -109,6 +114,127 @@ TEST(ReplayLog, ReopensWithEveryBatchAndCutsATornTail) {
   int64_t count = 0;
   ReplayLog again(path, [&](const auto&) { ++count; });
   EXPECT_EQ(count, 6);
+  fs::remove_all(dir);
+}
+
+// Six batches of actor 3 (seqs 0..5), and where each event starts.
+std::vector<int64_t> WriteSix(const std::string& path) {
+  std::vector<int64_t> offsets;
+  ReplayLog log(path, [](const auto&) {});
+  for (int64_t seq = 0; seq < 6; ++seq) {
+    offsets.push_back(static_cast<int64_t>(fs::exists(path) ? fs::file_size(path) : 0));
+    EXPECT_TRUE(log.Append(Batch(3, seq, 4)).ok());
+  }
+  offsets.push_back(static_cast<int64_t>(fs::file_size(path)));
+  return offsets;
+}
+
+void Poke(const std::string& path, int64_t offset, const std::vector<uint8_t>& bytes) {
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(offset);
+  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::vector<int64_t> RestoredSeqs(const std::string& path, ReplayLog** out_log, std::unique_ptr<ReplayLog>* holder) {
+  std::vector<int64_t> seqs;
+  *holder = std::make_unique<ReplayLog>(path, [&](const ddpgfd_msgs::transition_batch_t& b) { seqs.push_back(b.seq); });
+  *out_log = holder->get();
+  return seqs;
+}
+
+TEST(ReplayLog, ADamagedRegionIsSkippedAndTheBatchesAfterItAreKept) {
+  const fs::path dir = fs::temp_directory_path() / ("replay-log-damage-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string path = (dir / "transitions.lcmlog").string();
+  // One damaged sync byte in event 2 (the tester's case): events 0, 1 and 3..5 stay.
+  {
+    const auto at = WriteSix(path);
+    Poke(path, at[2], {0x00});
+    std::unique_ptr<ReplayLog> holder;
+    ReplayLog* log = nullptr;
+    EXPECT_EQ(RestoredSeqs(path, &log, &holder), (std::vector<int64_t>{0, 1, 3, 4, 5}));
+    EXPECT_EQ(log->damaged_regions(), 1);
+    EXPECT_EQ(log->skipped_bytes(), at[3] - at[2]);
+    EXPECT_EQ(log->torn_bytes(), 0);
+    EXPECT_EQ(static_cast<int64_t>(fs::file_size(path)), at[6]);  // nothing intact is cut
+  }
+  fs::remove_all(dir);
+  // Event 1's data length set to 0x7fffffff (bytes 24..27 of its header): no crash, the rest stays.
+  {
+    const auto at = WriteSix(path);
+    Poke(path, at[1] + 24, {0x7f, 0xff, 0xff, 0xff});
+    std::unique_ptr<ReplayLog> holder;
+    ReplayLog* log = nullptr;
+    EXPECT_EQ(RestoredSeqs(path, &log, &holder), (std::vector<int64_t>{0, 2, 3, 4, 5}));
+    EXPECT_EQ(log->skipped_bytes(), at[2] - at[1]);
+    // Appending goes on after the last intact event; a second restore reads the same plus it.
+    ASSERT_TRUE(log->Append(Batch(3, 6, 1)).ok());
+    holder.reset();
+    EXPECT_EQ(RestoredSeqs(path, &log, &holder), (std::vector<int64_t>{0, 2, 3, 4, 5, 6}));
+  }
+  fs::remove_all(dir);
+  // A byte flipped inside event 4's data (it no longer decodes): skipped the same way.
+  {
+    const auto at = WriteSix(path);
+    Poke(path, at[4] + 28 + 11 + 4, {0x7f, 0x7f, 0x7f, 0x7f});  // inside the type's hash
+    std::unique_ptr<ReplayLog> holder;
+    ReplayLog* log = nullptr;
+    const auto seqs = RestoredSeqs(path, &log, &holder);
+    EXPECT_EQ(seqs.size(), 5u);
+    EXPECT_EQ(std::count(seqs.begin(), seqs.end(), 4), 0);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(ReplayLog, ALogOfAnotherChannelIsRefused) {
+  const fs::path dir = fs::temp_directory_path() / ("replay-log-other-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "transitions.lcmlog").string();
+  {
+    std::vector<uint8_t> event;
+    const uint8_t data[2] = {1, 2};
+    EncodeLcmEvent(0, 1, "DEMOS", data, 2, &event);
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(event.data()), static_cast<std::streamsize>(event.size()));
+  }
+  EXPECT_THROW(ReplayLog(path, [](const auto&) {}), StartupError);
+  fs::remove_all(dir);
+}
+
+// A full disk, made with RLIMIT_FSIZE (a write past the limit fails with
+// EFBIG after a short write, as one past a full disk fails with ENOSPC).
+TEST(ReplayLog, AFailedAppendIsCutBackAndLoggingResumesWhenThereIsSpace) {
+  const fs::path dir = fs::temp_directory_path() / ("replay-log-full-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string path = (dir / "transitions.lcmlog").string();
+  const auto at = WriteSix(path);
+  const int64_t event_bytes = at[1] - at[0];
+  {
+    ReplayLog log(path, [](const auto&) {});
+    signal(SIGXFSZ, SIG_IGN);
+    rlimit old{};
+    ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
+    rlimit full = old;
+    full.rlim_cur = static_cast<rlim_t>(at[6] + event_bytes / 2);  // room for half an event
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &full), 0);
+    const Status refused = log.Append(Batch(3, 6, 4));
+    const Status again = log.Append(Batch(3, 6, 4));
+    ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &old), 0);
+    EXPECT_FALSE(refused.ok());
+    EXPECT_FALSE(again.ok());
+    EXPECT_NE(refused.message().find("cut back to the last whole event"), std::string::npos) << refused.message();
+    EXPECT_EQ(log.failed_appends(), 2);
+    EXPECT_EQ(static_cast<int64_t>(fs::file_size(path)), at[6]);  // the half event is gone
+    // Space again: the resend is logged after the last whole event.
+    ASSERT_TRUE(log.Append(Batch(3, 6, 4)).ok());
+    ASSERT_TRUE(log.Append(Batch(3, 7, 4)).ok());
+  }
+  std::unique_ptr<ReplayLog> holder;
+  ReplayLog* log = nullptr;
+  EXPECT_EQ(RestoredSeqs(path, &log, &holder), (std::vector<int64_t>{0, 1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(log->torn_bytes(), 0);
+  EXPECT_EQ(log->damaged_regions(), 0);
+  holder.reset();
   fs::remove_all(dir);
 }
 
