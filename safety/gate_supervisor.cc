@@ -59,6 +59,7 @@ bool ForceOver(const SupervisorConfig& config, const RobotStateInput& s) {
 }
 
 namespace {
+constexpr int64_t kStampJitterUs = 500;  // allowed in the driver's state stamps
 // The driver's measurement time on the loop's clock.
 int64_t MeasuredUs(const RobotStateInput& s) { return s.received_us - s.age_at_receipt_us; }
 }  // namespace
@@ -91,7 +92,11 @@ void Supervisor::WatchForce(const RobotStateInput& s) {
   const int64_t measured_us = MeasuredUs(s);
   if (force_over_since_us_ < 0 || measured_us < force_over_since_us_) force_over_since_us_ = measured_us;
   const int64_t since_us = s.force_over_since_us >= 0 ? s.force_over_since_us : force_over_since_us_;
-  if (measured_us - since_us >= config_.force_time_us) Latch(FaultCode::kForce, s.received_us);
+  // The driver stamps each state when its tick wakes, some microseconds
+  // late: the state 5 periods after the run's first can be stamped 4.98 ms
+  // after it (measured on the twin: the fault then came a period later, in
+  // 6.1-6.2 ms instead of 5.2). Half a 1 kHz period absorbs that jitter.
+  if (measured_us - since_us >= config_.force_time_us - kStampJitterUs) Latch(FaultCode::kForce, s.received_us);
 }
 
 void Supervisor::TakeCommand(const TickInput& in) {

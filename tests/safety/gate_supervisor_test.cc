@@ -239,6 +239,37 @@ TEST(GateSupervisor, ForceRunIsTimedByTheDriversMeasurementsNotByDelivery) {
   EXPECT_EQ(rig.supervisor().state_since_us(), t0 + 5 * kMs);  // the time the completing state arrived
 }
 
+TEST(GateSupervisor, ForceRunAllowsMicrosecondsOfJitterInTheStampsButNotAPeriod) {
+  Rig rig;
+  StartMoving(rig);
+  rig.state().f_ext = {40, 0, 0, 0, 0, 0};
+  // The run's first state stamped 30 us late, the one 5 periods on 10 us
+  // late: 4.98 ms apart, and still the run's end.
+  const int64_t t0 = rig.now() + kMs;
+  rig.RunUntil(t0, false);
+  rig.Deliver(t0 + 30, t0 + 100);
+  EXPECT_EQ(rig.Tick().state, GateState::kOk);
+  for (int k = 1; k <= 4; ++k) {
+    rig.RunUntil(t0 + k * kMs, false);
+    rig.Deliver(t0 + k * kMs, t0 + k * kMs);
+    EXPECT_EQ(rig.Tick().state, GateState::kOk) << k;
+  }
+  rig.RunUntil(t0 + 5 * kMs, false);
+  rig.Deliver(t0 + 5 * kMs + 10, t0 + 5 * kMs + 60);
+  EXPECT_EQ(rig.Tick().fault, FaultCode::kForce);
+  // 4.4 ms of run (a state between ticks) is not 5 ms.
+  Rig early;
+  StartMoving(early);
+  early.state().f_ext = {40, 0, 0, 0, 0, 0};
+  const int64_t t1 = early.now() + kMs;
+  early.RunUntil(t1, false);
+  early.Deliver(t1, t1);
+  early.Tick();
+  early.RunUntil(t1 + 4 * kMs, false);
+  early.Deliver(t1 + 4400, t1 + 4400);
+  EXPECT_EQ(early.Tick().state, GateState::kOk);
+}
+
 TEST(GateSupervisor, ForceRunStartsAtAStateTheLoopNeverSaw) {
   Rig rig;
   StartMoving(rig);

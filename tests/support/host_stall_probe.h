@@ -1,6 +1,6 @@
 #pragma once
 
-// A probe of the host itself for the real-time cases: a thread at the gate's
+// A probe of the host itself for the real-time cases: a thread per CPU at the gate's
 // SCHED_FIFO priority that sleeps to absolute 1 ms deadlines (as the gate's
 // loop does) and records how late it wakes. On this VM the whole guest is
 // sometimes descheduled for tens of ms (cyclictest, idle, 2026-12-17: 47
@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <thread>
+#include <vector>
 
 namespace ddpgfd::testing {
 
@@ -24,15 +25,25 @@ class HostStallProbe {
  public:
   static constexpr int64_t kStallNs = 2'000'000;  // a wake-up this late is a host stall
 
+  // One thread pinned to each CPU: the hypervisor may deschedule one vCPU
+  // alone, and a thread waiting on it (a driver's publisher, the gate's
+  // I/O) stalls while the other CPU runs on.
   HostStallProbe() {
-    thread_ = std::thread([this] { Run(); });
-    sched_param p{};
-    p.sched_priority = 80;  // the gate's and the driver's loop priority
-    fifo_ = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &p) == 0;
+    const unsigned cpus = std::max(1u, std::thread::hardware_concurrency());
+    for (unsigned cpu = 0; cpu < cpus; ++cpu) {
+      threads_.emplace_back([this] { Run(); });
+      sched_param p{};
+      p.sched_priority = 80;  // the gate's and the driver's loop priority
+      fifo_ = pthread_setschedparam(threads_.back().native_handle(), SCHED_FIFO, &p) == 0;
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(cpu, &set);
+      pthread_setaffinity_np(threads_.back().native_handle(), sizeof(set), &set);
+    }
   }
   ~HostStallProbe() {
     stop_ = true;
-    thread_.join();
+    for (auto& t : threads_) t.join();
   }
   HostStallProbe(const HostStallProbe&) = delete;
   HostStallProbe& operator=(const HostStallProbe&) = delete;
@@ -66,7 +77,9 @@ class HostStallProbe {
       timespec now{};
       clock_gettime(CLOCK_MONOTONIC, &now);
       const int64_t late = (now.tv_sec - next.tv_sec) * 1'000'000'000 + (now.tv_nsec - next.tv_nsec);
-      if (late > max_late_ns_.load()) max_late_ns_ = late;
+      int64_t seen = max_late_ns_.load();
+      while (late > seen && !max_late_ns_.compare_exchange_weak(seen, late)) {
+      }
       if (late >= kStallNs) {
         ++stalls_;
         next = now;  // skip the missed deadlines, as the gate does
@@ -77,7 +90,7 @@ class HostStallProbe {
   std::atomic<bool> stop_{false};
   std::atomic<int64_t> stalls_{0}, max_late_ns_{0};
   bool fifo_ = false;
-  std::thread thread_;
+  std::vector<std::thread> threads_;
 };
 
 }  // namespace ddpgfd::testing
