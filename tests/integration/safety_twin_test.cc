@@ -430,6 +430,19 @@ TEST_F(SafetyTwin, EarlyAndHostileCommandsAreDroppedAndCounted) {
                s.rejected_malformed >= before.rejected_malformed + 1;
       },
       3000);
+  if (!after) {
+    const safety_status_t now = *LastStatus();
+    std::printf("counted after 3 s: mac %lld replay %lld skew %lld nan %lld source %lld old session %lld start guard "
+                "%lld malformed %lld; gate state %d fault %d\n",
+                static_cast<long long>(now.rejected_mac - before.rejected_mac),
+                static_cast<long long>(now.rejected_replay - before.rejected_replay),
+                static_cast<long long>(now.rejected_clock_skew - before.rejected_clock_skew),
+                static_cast<long long>(now.rejected_nan - before.rejected_nan),
+                static_cast<long long>(now.rejected_source - before.rejected_source),
+                static_cast<long long>(now.rejected_old_session - before.rejected_old_session),
+                static_cast<long long>(now.rejected_start_guard - before.rejected_start_guard),
+                static_cast<long long>(now.rejected_malformed - before.rejected_malformed), now.state, now.fault_code);
+  }
   ASSERT_TRUE(after) << "not every hostile message was counted";
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const safety_status_t s = *LastStatus();
