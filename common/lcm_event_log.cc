@@ -75,7 +75,7 @@ LcmEventLogReader::Result LcmEventLogReader::Next(Event* event) {
 // each block after the first starts 3 bytes early.
 bool LcmEventLogReader::SkipToNextSync() {
   int64_t from = offset_ + 1;
-  std::vector<uint8_t> block(64 * 1024);
+  std::vector<uint8_t> block(size_t{64} * 1024);
   while (from + 4 <= size_) {
     if (std::fseek(file_, from, SEEK_SET) != 0) break;
     const int64_t want = std::min<int64_t>(static_cast<int64_t>(block.size()), size_ - from);
