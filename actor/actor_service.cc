@@ -161,6 +161,12 @@ void ActorService::Stop() {
   wake_.notify_all();
 }
 
+int64_t ActorService::NewStreamId() {
+  std::random_device device;
+  const uint64_t bits = (static_cast<uint64_t>(device()) << 32) ^ device();
+  return static_cast<int64_t>(bits >> 1) | 1;
+}
+
 int64_t ActorService::policy_version() const {
   MutexLock lock(mutex_);
   return policy_ ? policy_->version : -2;
@@ -182,7 +188,7 @@ void ActorService::OnWeights(const ddpgfd_msgs::policy_weights_t& m) {
 }
 
 void ActorService::OnAck(const ddpgfd_msgs::transition_ack_t& ack) {
-  if (ack.actor_id != config_.actor_id) return;
+  if (ack.actor_id != config_.actor_id || ack.stream_id != stream_id_) return;
   MutexLock lock(mutex_);
   if (ack.server_id != server_id_) {
     if (server_id_ != 0 && !unacked_.empty()) last_ack_progress_ns_ = 0;  // a new server: resend now
@@ -198,6 +204,7 @@ void ActorService::OnAck(const ddpgfd_msgs::transition_ack_t& ack) {
 
 void ActorService::SendBatch(ddpgfd_msgs::transition_batch_t batch) {
   batch.seq = next_seq_++;
+  batch.stream_id = stream_id_;
   batch.utime = NowUtime();
   batch.never_wait = config_.never_wait;
   transitions_sent_ += batch.num_transitions;

@@ -77,6 +77,7 @@ class ActorService {
   int64_t policy_version() const EXCLUDES(mutex_);
 
  private:
+  static int64_t NewStreamId();  // random, positive
   void OnWeights(const ddpgfd_msgs::policy_weights_t& m) EXCLUDES(mutex_);
   void OnAck(const ddpgfd_msgs::transition_ack_t& ack) EXCLUDES(mutex_);
   void SendBatch(ddpgfd_msgs::transition_batch_t batch) EXCLUDES(mutex_);
@@ -110,6 +111,9 @@ class ActorService {
   int64_t episodes_ = 0;
   int64_t aborted_episodes_ = 0;
   int64_t successes_ = 0;  // not data (robot: a gate fault or restart, stale state)
+  // This process's stream: random, so a restarted actor (the same id) never
+  // continues or collides with its earlier stream, whose seqs also ran from 0.
+  const int64_t stream_id_ = NewStreamId();
   int64_t next_seq_ = 0;
   int64_t transitions_sent_ = 0;
   bus::Publisher<ddpgfd_msgs::transition_batch_t> batch_pub_;

@@ -15,13 +15,15 @@ void ReplayService::IngestLoop() {
     if (stop_) return;
     ddpgfd_msgs::transition_batch_t batch = std::move(pending_batches_.front());
     pending_batches_.pop_front();
-    // An actor this server has never stored anything from starts its stream
-    // here (without persistence a restarted server knows no one).
-    if (next_seq_.find(batch.actor_id) == next_seq_.end()) next_seq_[batch.actor_id] = batch.seq;
-    const int64_t expected = next_seq_[batch.actor_id];
+    // A stream this server has never stored anything from starts at seq 0,
+    // as every stream does: a later batch that arrives first (the actor ran
+    // while this server was away) waits for the ones before it, which the
+    // actor resends when it sees this server's acknowledgements.
+    const StreamKey stream{batch.actor_id, batch.stream_id};
+    const int64_t expected = next_seq_.try_emplace(stream, 0).first->second;
     if (batch.seq < expected) {
       counters_.duplicate_batches++;
-      const ddpgfd_msgs::transition_ack_t ack = MakeAck(batch.actor_id);
+      const ddpgfd_msgs::transition_ack_t ack = MakeAck(stream);
       lock.Unlock();
       PublishAck(ack);
       lock.Lock();
@@ -85,8 +87,8 @@ void ReplayService::IngestLoop() {
       counters_.rejected_batches++;
       if (converted.code() == Status::Code::kMismatch) counters_.mismatched_batches++;
     }
-    next_seq_[batch.actor_id] = batch.seq + 1;
-    const ddpgfd_msgs::transition_ack_t ack = MakeAck(batch.actor_id);
+    next_seq_[stream] = batch.seq + 1;
+    const ddpgfd_msgs::transition_ack_t ack = MakeAck(stream);
     if (samples_blocked_) sample_wake_.notify_one();  // the sampler may go on
     lock.Unlock();
     PublishAck(ack);

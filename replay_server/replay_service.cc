@@ -140,7 +140,7 @@ void ReplayService::RestoreFromDisk() {
     spdlog::warn("{} (the restored items keep the max priority)", e.what());
   }
   if (restored_batches_ > 0 || log_->torn_bytes() > 0) {
-    spdlog::info("restored {} batches ({} agent transitions, {} actors) from {}; {} priorities from the snapshot; "
+    spdlog::info("restored {} batches ({} agent transitions, {} actor streams) from {}; {} priorities from the snapshot; "
                  "cut {} torn bytes",
                  restored_batches_, limiter_.inserted(), next_seq_.size(), log_path, applied, log_->torn_bytes());
   }
@@ -170,7 +170,7 @@ Status ReplayService::Convert(const ddpgfd_msgs::transition_batch_t& batch, std:
 
 void ReplayService::Restore(const ddpgfd_msgs::transition_batch_t& batch) {
   MutexLock lock(mutex_);
-  next_seq_[batch.actor_id] = batch.seq + 1;
+  next_seq_[{batch.actor_id, batch.stream_id}] = batch.seq + 1;
   std::vector<Transition> transitions;
   if (!Convert(batch, &transitions).ok()) return;  // logged as refused: its seq only
   for (const auto& t : transitions) replay_->Add(t);
@@ -214,12 +214,13 @@ void ReplayService::OnPriorities(const ddpgfd_msgs::priority_update_t& update) {
   counters_.priority_updates++;
 }
 
-ddpgfd_msgs::transition_ack_t ReplayService::MakeAck(int32_t actor_id) {
+ddpgfd_msgs::transition_ack_t ReplayService::MakeAck(const StreamKey& stream) {
   ddpgfd_msgs::transition_ack_t ack{};
   ack.utime = NowUtime();
   ack.seq = ack_seq_++;
-  ack.actor_id = actor_id;
-  ack.acked_seq = next_seq_[actor_id] - 1;
+  ack.actor_id = stream.actor_id;
+  ack.stream_id = stream.stream_id;
+  ack.acked_seq = next_seq_[stream] - 1;
   ack.server_id = server_id_;
   return ack;
 }
@@ -233,7 +234,7 @@ ReplayServiceCounters ReplayService::counters() const {
   return counters_;
 }
 
-std::map<int32_t, int64_t> ReplayService::next_seqs() const {
+std::map<StreamKey, int64_t> ReplayService::next_seqs() const {
   MutexLock lock(mutex_);
   return next_seq_;
 }

@@ -46,6 +46,13 @@ struct ReplayServiceConfig {
 
 void RegisterReplayServiceConfig(ConfigRegistry& registry, ReplayServiceConfig& config);
 
+// One actor process's stream of batches: seqs run from 0 within it.
+struct StreamKey {
+  int32_t actor_id = 0;
+  int64_t stream_id = 0;
+  auto operator<=>(const StreamKey&) const = default;
+};
+
 struct ReplayServiceCounters {
   int64_t batches_stored = 0;
   int64_t transitions_stored = 0;
@@ -61,7 +68,9 @@ struct ReplayServiceCounters {
 
 // The standalone prioritized replay (DESIGN.md): demonstrations loaded at
 // start; agent transitions ingested from any number of actors over DDS, each
-// batch stored exactly once per (actor_id, seq), logged and then acknowledged;
+// batch stored exactly once per (actor_id, stream_id, seq), logged and then
+// acknowledged; a stream this server has not seen starts at seq 0 (never at
+// the first seq that happens to arrive: what came before it would be lost);
 // pipelined sample requests answered in order with their request id; priority
 // updates applied; a rate limiter holding the replay ratio; stats on LCM.
 // After kill -9, a new service on the same data_dir holds every batch it had
@@ -81,8 +90,8 @@ class ReplayService {
   int64_t size() const { return replay_->size(); }
   int64_t num_demos() const { return replay_->num_demos(); }
   int64_t restored_batches() const { return restored_batches_; }
-  // Next expected seq per actor (what it has acknowledged + 1).
-  std::map<int32_t, int64_t> next_seqs() const EXCLUDES(mutex_);
+  // Next expected seq per stream (what it has acknowledged + 1).
+  std::map<StreamKey, int64_t> next_seqs() const EXCLUDES(mutex_);
 
  private:
   void LoadDemos();
@@ -97,11 +106,11 @@ class ReplayService {
   // Validates and converts (sizes, finiteness, this server's n and gamma, no
   // demonstrations from actors).
   Status Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const;
-  // The acknowledgement of everything stored from `actor_id`; published
+  // The acknowledgement of everything stored from a stream; published
   // outside the lock.
-  ddpgfd_msgs::transition_ack_t MakeAck(int32_t actor_id) REQUIRES(mutex_);
+  ddpgfd_msgs::transition_ack_t MakeAck(const StreamKey& stream) REQUIRES(mutex_);
   void PublishAck(const ddpgfd_msgs::transition_ack_t& ack) EXCLUDES(mutex_);
-  // Every known actor's acknowledgement again (stats thread), so actors learn
+  // Every known stream's acknowledgement again (stats thread), so actors learn
   // of a restarted server (a new server_id) and resend what it lacks.
   void ReAckAll() EXCLUDES(mutex_);
   ddpgfd_msgs::replay_stats_t MakeStats() REQUIRES(mutex_);
@@ -121,7 +130,7 @@ class ReplayService {
   RateLimiter limiter_ GUARDED_BY(mutex_);
   std::deque<ddpgfd_msgs::transition_batch_t> pending_batches_ GUARDED_BY(mutex_);
   std::deque<ddpgfd_msgs::sample_request_t> pending_requests_ GUARDED_BY(mutex_);
-  std::map<int32_t, int64_t> next_seq_ GUARDED_BY(mutex_);  // per actor
+  std::map<StreamKey, int64_t> next_seq_ GUARDED_BY(mutex_);  // per stream
   ReplayServiceCounters counters_ GUARDED_BY(mutex_);
   int64_t logged_failures_ GUARDED_BY(mutex_) = 0;  // log_failures when the log last took a batch
   bool inserts_blocked_ GUARDED_BY(mutex_) = false;

@@ -5,8 +5,10 @@
 
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include "common/bus/bus.h"
+#include "common/mutex.h"
 #include "learner/replay_sizes.h"
 #include "msgs/episode_message.h"
 #include "replay_server/replay_service.h"
@@ -59,13 +61,74 @@ TEST(ReplayService, RefusesAndCountsBatchesBuiltWithAnotherNOrGamma) {
   send(1, 5, 0.97f);   // another n: refused
   send(2, 10, 0.9f);   // another gamma: refused
   send(3, 10, 0.97f);  // stored
-  ASSERT_TRUE(Eventually([&] { return server.next_seqs()[7] == 4; }));
+  ASSERT_TRUE(Eventually([&] { return server.next_seqs()[{7, 0}] == 4; }));
   const auto c = server.counters();
   EXPECT_EQ(c.batches_stored, 2);
   EXPECT_EQ(c.transitions_stored, 24);
   EXPECT_EQ(c.rejected_batches, 2);
   EXPECT_EQ(c.mismatched_batches, 2);
   EXPECT_EQ(server.size(), 24);
+}
+
+// The tester's loss: a never-wait actor started while the server was away,
+// whose batch 2 reached the server first; starting the stream there and
+// acknowledging it cumulatively made the actor forget batches 0 and 1.
+TEST(ReplayService, AStreamStartsAtSeqZeroWhicheverBatchArrivesFirst) {
+  bus::Bus bus(InProcess());
+  replay::ReplayService server(bus, ServerConfig());
+  auto pub = bus.MakePublisher(bus::kTransitions);
+  std::vector<int64_t> acked;
+  Mutex mutex;
+  auto sub = bus.Subscribe<ddpgfd_msgs::transition_ack_t>(bus::kTransitionAck, [&](const ddpgfd_msgs::transition_ack_t& a) {
+    MutexLock lock(mutex);
+    if (a.actor_id == 7 && a.stream_id == 55) acked.push_back(a.acked_seq);
+  });
+  auto send = [&](int64_t seq) {
+    auto batch = msgs::EpisodeToBatch(MakeEpisode(12), 10, 0.97f, false, 0, /*actor_id=*/7, seq);
+    batch.seq = seq;
+    batch.stream_id = 55;
+    batch.never_wait = true;
+    ASSERT_TRUE(pub.Publish(batch).ok());
+  };
+  send(2);
+  ASSERT_TRUE(Eventually([&] { return server.counters().out_of_order_batches == 1; }));
+  EXPECT_EQ(server.counters().batches_stored, 0);
+  {
+    MutexLock lock(mutex);  // nothing acknowledged past a batch the server does not hold
+    for (int64_t a : acked) EXPECT_EQ(a, -1);
+  }
+  // The actor resends from its oldest unacknowledged batch: all three are stored, once.
+  send(0);
+  send(1);
+  send(2);
+  ASSERT_TRUE(Eventually([&] { return server.next_seqs()[{7, 55}] == 3; }));
+  EXPECT_EQ(server.counters().batches_stored, 3);
+  EXPECT_EQ(server.counters().duplicate_batches, 0);
+  MutexLock lock(mutex);
+  ASSERT_FALSE(acked.empty());
+  EXPECT_EQ(acked.back(), 2);
+}
+
+// A restarted actor (the same id, a new process) starts a new stream at seq
+// 0: its batches are new data, not duplicates of its earlier process's.
+TEST(ReplayService, ARestartedActorsNewStreamIsStoredNotTakenForDuplicates) {
+  bus::Bus bus(InProcess());
+  replay::ReplayService server(bus, ServerConfig());
+  auto pub = bus.MakePublisher(bus::kTransitions);
+  auto send = [&](int64_t stream, int64_t seq) {
+    auto batch = msgs::EpisodeToBatch(MakeEpisode(12), 10, 0.97f, false, 0, /*actor_id=*/7, seq);
+    batch.seq = seq;
+    batch.stream_id = stream;
+    ASSERT_TRUE(pub.Publish(batch).ok());
+  };
+  for (int64_t seq = 0; seq < 3; ++seq) send(1, seq);
+  ASSERT_TRUE(Eventually([&] { return server.next_seqs()[{7, 1}] == 3; }));
+  send(2, 0);
+  send(2, 1);
+  send(1, 2);  // a late copy from the first process: a duplicate
+  ASSERT_TRUE(Eventually([&] { return server.next_seqs()[{7, 2}] == 2 && server.counters().duplicate_batches == 1; }));
+  EXPECT_EQ(server.counters().batches_stored, 5);
+  EXPECT_EQ(server.size(), 5 * 12);
 }
 
 TEST(ReplayService, TellsALearnerItsSizes) {
