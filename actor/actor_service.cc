@@ -43,6 +43,7 @@ void ActorServiceConfig::Validate() const {
   if (!(gamma >= 0.0 && gamma <= 1.0)) throw StartupError("gamma: must be in [0, 1]");
   nn::CheckLayerWidths(hidden, "hidden");
   if (max_unacked < 1) throw StartupError("max_unacked: must be >= 1");
+  if (!(max_unacked_mb > 0.0 && max_unacked_mb <= 1e6)) throw StartupError("max_unacked_mb: use (0, 1e6]");
   if (eval_episodes < 1) throw StartupError("eval_episodes: must be >= 1");
   if (eval_every_episodes < 0) throw StartupError("eval_every_episodes: must be >= 0");
   if (!(resend_after_s > 0.0)) throw StartupError("resend_after_s: must be > 0");
@@ -69,6 +70,9 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
   r.Add("policy", &c.policy_file, "act with this policy file (policy.nn of ddpgfd train) until the learner's weights arrive");
   r.Add("hidden", &c.hidden, "hidden layer widths of the initial weights");
   r.Add("max_unacked", &c.max_unacked, "unacknowledged batches before a sim actor waits");
+  r.Add("max_unacked_mb", &c.max_unacked_mb,
+        "memory for unacknowledged batches; over it the oldest are dropped and counted (a never-wait actor "
+        "while the replay server is away)");
   r.Add("never_wait", &c.never_wait, "robot actor: never wait for the replay server or its rate limiter");
   r.Add("resend_after_s", &c.resend_after_s, "resend unacknowledged batches after this long without an ack");
   r.Add("max_env_steps", &c.max_env_steps, "stop after this many environment steps (0: until stopped)");
@@ -161,6 +165,16 @@ void ActorService::Stop() {
   wake_.notify_all();
 }
 
+int64_t ActorService::dropped_batches() const {
+  MutexLock lock(mutex_);
+  return dropped_batches_;
+}
+
+int64_t ActorService::unacked_bytes() const {
+  MutexLock lock(mutex_);
+  return unacked_bytes_;
+}
+
 int64_t ActorService::NewStreamId() {
   std::random_device device;
   const uint64_t bits = (static_cast<uint64_t>(device()) << 32) ^ device();
@@ -196,7 +210,9 @@ void ActorService::OnAck(const ddpgfd_msgs::transition_ack_t& ack) {
   }
   if (ack.acked_seq > acked_through_) {
     acked_through_ = ack.acked_seq;
-    unacked_.erase(unacked_.begin(), unacked_.upper_bound(ack.acked_seq));
+    const auto end = unacked_.upper_bound(ack.acked_seq);
+    for (auto it = unacked_.begin(); it != end; ++it) unacked_bytes_ -= it->second.getEncodedSize();
+    unacked_.erase(unacked_.begin(), end);
     last_ack_progress_ns_ = MonotonicNs();
     wake_.notify_all();
   }
@@ -211,7 +227,21 @@ void ActorService::SendBatch(ddpgfd_msgs::transition_batch_t batch) {
   {
     MutexLock lock(mutex_);
     if (unacked_.empty()) last_ack_progress_ns_ = MonotonicNs();
+    unacked_bytes_ += batch.getEncodedSize();
     unacked_.emplace(batch.seq, batch);
+    // Over the budget: the oldest go (never the newest), counted; the server
+    // skips to first_unacked_seq and counts them too.
+    const auto budget = static_cast<int64_t>(config_.max_unacked_mb * 1024 * 1024);
+    while (unacked_bytes_ > budget && unacked_.size() > 1) {
+      unacked_bytes_ -= unacked_.begin()->second.getEncodedSize();
+      unacked_.erase(unacked_.begin());
+      const int64_t n = ++dropped_batches_;
+      if ((n & (n - 1)) == 0) {
+        spdlog::warn("{} unacknowledged batch(es) dropped so far: over max_unacked_mb {} while the replay server "
+                     "does not acknowledge (is it running?)", n, config_.max_unacked_mb);
+      }
+    }
+    batch.first_unacked_seq = unacked_.begin()->first;
   }
   Publish(std::move(batch));
 }
@@ -224,7 +254,11 @@ void ActorService::ServiceWindow(bool wait) {
       // No acknowledgement for a while: the replay server may be new. It
       // drops what it already holds, so resending is safe.
       std::vector<ddpgfd_msgs::transition_batch_t> copy;
-      for (const auto& [seq, b] : unacked_) copy.push_back(b);
+      copy.reserve(unacked_.size());
+      for (const auto& [seq, b] : unacked_) {
+        copy.push_back(b);
+        copy.back().first_unacked_seq = unacked_.begin()->first;
+      }
       last_ack_progress_ns_ = MonotonicNs();
       lock.Unlock();
       spdlog::info("resending {} unacknowledged batch(es) from seq {}", copy.size(), copy.front().seq);
@@ -248,6 +282,11 @@ void ActorService::PublishStats(double steps_per_s, bool waiting) {
   s.policy_version = policy_version();
   s.steps_per_s = static_cast<float>(steps_per_s);
   s.waiting = waiting;
+  {
+    MutexLock lock(mutex_);
+    s.unacked_batches = static_cast<int64_t>(unacked_.size());
+    s.dropped_batches = dropped_batches_;
+  }
   stats_pub_.PublishBestEffort(s);
 }
 

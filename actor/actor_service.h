@@ -39,6 +39,9 @@ struct ActorServiceConfig {
   std::string policy_file;        // act with this policy file (`ddpgfd train`'s policy.nn) until newer weights arrive
   std::vector<int32_t> hidden{64, 64};  // their shape (initial_weights)
   int32_t max_unacked = 8;        // batches in flight before a sim actor waits
+  // Memory for unacknowledged batches (a never-wait actor keeps acting while
+  // the replay server is away): over it, the oldest are dropped and counted.
+  double max_unacked_mb = 1024;
   bool never_wait = false;        // robot actor: never waits for the replay (and the rate limiter)
   // Unacknowledged batches are resent at once when a new replay server shows
   // itself (another server_id in its acks), and after this long without any ack.
@@ -74,6 +77,8 @@ class ActorService {
   int64_t aborted_episodes() const { return aborted_episodes_; }
   int64_t episodes() const { return episodes_; }
   int64_t successes() const { return successes_; }
+  int64_t dropped_batches() const EXCLUDES(mutex_);
+  int64_t unacked_bytes() const EXCLUDES(mutex_);
   int64_t policy_version() const EXCLUDES(mutex_);
 
  private:
@@ -100,6 +105,8 @@ class ActorService {
   std::shared_ptr<const core::Policy> policy_ GUARDED_BY(mutex_);  // newest weights
   std::map<int64_t, ddpgfd_msgs::transition_batch_t> unacked_ GUARDED_BY(mutex_);  // seq -> batch
   int64_t acked_through_ GUARDED_BY(mutex_) = -1;
+  int64_t unacked_bytes_ GUARDED_BY(mutex_) = 0;  // their encoded sizes
+  int64_t dropped_batches_ GUARDED_BY(mutex_) = 0;
   int64_t server_id_ GUARDED_BY(mutex_) = 0;  // of the replay server that acknowledged last
   int64_t last_ack_progress_ns_ GUARDED_BY(mutex_) = 0;
   int64_t weights_rejected_ GUARDED_BY(mutex_) = 0;

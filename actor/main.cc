@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
     actor::ActorService service(bus, config);
     RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
     spdlog::info("stopped after {} env steps, {} episodes ({} successes), {} aborted episodes, {} batches, weights "
-                 "version {}", service.env_steps(), service.episodes(), service.successes(), service.aborted_episodes(),
-                 service.batches_sent(), service.policy_version());
+                 "version {}, {} unacknowledged batches dropped over max_unacked_mb",
+                 service.env_steps(), service.episodes(), service.successes(), service.aborted_episodes(),
+                 service.batches_sent(), service.policy_version(), service.dropped_batches());
   });
 }

@@ -20,7 +20,17 @@ void ReplayService::IngestLoop() {
     // while this server was away) waits for the ones before it, which the
     // actor resends when it sees this server's acknowledgements.
     const StreamKey stream{batch.actor_id, batch.stream_id};
-    const int64_t expected = next_seq_.try_emplace(stream, 0).first->second;
+    int64_t& next = next_seq_.try_emplace(stream, 0).first->second;
+    // What the actor no longer holds (an earlier server without a data
+    // directory acknowledged it, or the actor dropped it over its budget)
+    // can never come: skip to the oldest it holds, never past this batch.
+    if (batch.first_unacked_seq > next && batch.first_unacked_seq <= batch.seq) {
+      spdlog::warn("actor {} stream {}: batches {}..{} are no longer held by the actor; skipped", batch.actor_id,
+                   batch.stream_id, next, batch.first_unacked_seq - 1);
+      counters_.skipped_batches += batch.first_unacked_seq - next;
+      next = batch.first_unacked_seq;
+    }
+    const int64_t expected = next;
     if (batch.seq < expected) {
       counters_.duplicate_batches++;
       const ddpgfd_msgs::transition_ack_t ack = MakeAck(stream);

@@ -64,6 +64,7 @@ struct ReplayServiceCounters {
   int64_t responses = 0;
   int64_t priority_updates = 0;
   int64_t log_failures = 0;          // appends the transition log refused (disk full): not stored, not acknowledged
+  int64_t skipped_batches = 0;       // seqs an actor no longer held (first_unacked_seq): they can never arrive
 };
 
 // The standalone prioritized replay (DESIGN.md): demonstrations loaded at

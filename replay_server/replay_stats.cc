@@ -31,6 +31,7 @@ ddpgfd_msgs::replay_stats_t ReplayService::MakeStats() {
   s.dropped_messages_total = dropped;
   s.mismatched_batches_total = counters_.mismatched_batches;
   s.log_failures_total = counters_.log_failures;
+  s.skipped_batches_total = counters_.skipped_batches;
   s.replay_ratio = static_cast<float>(limiter_.ratio());
   s.inserts_blocked = inserts_blocked_;
   s.samples_blocked = samples_blocked_;

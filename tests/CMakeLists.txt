@@ -92,6 +92,7 @@ set_tests_properties(two_host_test PROPERTIES TIMEOUT 400 LABELS "integration;ne
 # Learning core.
 ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
 ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.cc DEPS ddpgfd::replay)
+ddpgfd_add_test(actor_service_test SOURCES actor/actor_service_test.cc DEPS ddpgfd::actor_service LABELS sim)
 ddpgfd_add_test(replay_persistence_test SOURCES replay/replay_persistence_test.cc DEPS ddpgfd::replay_service)
 ddpgfd_add_test(same_data_test SOURCES replay/same_data_test.cc DEPS ddpgfd::replay ddpgfd::msgs)
 ddpgfd_add_test(replay_service_test SOURCES replay/replay_service_test.cc DEPS ddpgfd::replay_service ddpgfd::learner_service)

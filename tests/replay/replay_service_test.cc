@@ -131,6 +131,35 @@ TEST(ReplayService, ARestartedActorsNewStreamIsStoredNotTakenForDuplicates) {
   EXPECT_EQ(server.size(), 5 * 12);
 }
 
+// An actor that no longer holds the start of its stream (an earlier server
+// without a data directory acknowledged it, or the actor dropped it over its
+// budget) says where it now starts: the server skips there, counts it, and
+// never skips past a batch it could still get, nor backwards.
+TEST(ReplayService, AStreamSkipsToTheOldestBatchTheActorHoldsAndNoFurther) {
+  bus::Bus bus(InProcess());
+  replay::ReplayService server(bus, ServerConfig());
+  auto pub = bus.MakePublisher(bus::kTransitions);
+  auto send = [&](int64_t seq, int64_t first_unacked) {
+    auto batch = msgs::EpisodeToBatch(MakeEpisode(12), 10, 0.97f, false, 0, /*actor_id=*/7, seq);
+    batch.seq = seq;
+    batch.stream_id = 9;
+    batch.first_unacked_seq = first_unacked;
+    ASSERT_TRUE(pub.Publish(batch).ok());
+  };
+  send(101, 100);  // holds 100 and 101: 0..99 are gone
+  ASSERT_TRUE(Eventually([&] { return server.counters().out_of_order_batches == 1; }));
+  EXPECT_EQ(server.counters().skipped_batches, 100);
+  send(100, 100);
+  send(101, 100);
+  ASSERT_TRUE(Eventually([&] { return server.next_seqs()[{7, 9}] == 102; }));
+  send(103, 90);   // an older claim: no skip backwards, and 102 is still awaited
+  send(105, 200);  // a claim past the batch itself: ignored
+  ASSERT_TRUE(Eventually([&] { return server.counters().out_of_order_batches == 3; }));
+  EXPECT_EQ((server.next_seqs()[{7, 9}]), 102);
+  EXPECT_EQ(server.counters().skipped_batches, 100);
+  EXPECT_EQ(server.counters().batches_stored, 2);
+}
+
 TEST(ReplayService, TellsALearnerItsSizes) {
   bus::Bus bus(InProcess());
   replay::ReplayService server(bus, ServerConfig());
