@@ -30,7 +30,8 @@ target_link_libraries(stack_test PRIVATE ddpgfd::bus nlohmann_json::nlohmann_jso
 target_compile_definitions(stack_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(stack_test ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor)
 foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinTolerance
-        Stack.ReplayKilledAndRestartedLosesNothing Stack.LearnerKilledResumesAndVersionsNeverGoBack
+        Stack.ReplayKilledAndRestartedLosesNothing Stack.NeverWaitActorStartedWhileTheServerIsDownLosesNothing
+        Stack.LearnerKilledResumesAndVersionsNeverGoBack
         Stack.LateActorGetsTheWeightsWithinASecond Stack.MalformedMessagesAreDroppedAndCounted
         Stack.SeveralMinibatchesPerRequest)
   add_test(NAME stack_test.${case}

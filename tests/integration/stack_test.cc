@@ -204,6 +204,44 @@ TEST_F(Stack, ReplayKilledAndRestartedLosesNothing) {
   }
 }
 
+// The tester's loss: a never-wait actor (a robot actor's mode) that starts
+// while the replay server is down. The server, once up, must store its
+// stream from seq 0, whichever batch reaches it first.
+TEST_F(Stack, NeverWaitActorStartedWhileTheServerIsDownLosesNothing) {
+  bus::Bus bus{bus::BusConfig{}};
+  testing::Inbox<ddpgfd_msgs::actor_stats_t> stats;
+  auto sub = bus.Subscribe(bus::kActorStats, stats.Handler());
+  auto& actor = Start("actor-0", {kBin + "/actor/ddpgfd-actor", "--task", "peg", "--actor_id", "0", "--never_wait",
+                                  "true", "--initial_weights", "true", "--max_env_steps", "4000", "--resend_after_s", "10"});
+  // Batches go out, nothing acknowledges them.
+  const int64_t end = MonotonicNs() + 60'000'000'000;
+  while (MonotonicNs() < end) {
+    const auto m = stats.Messages();
+    if (!m.empty() && m.back().transitions_sent >= 400) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(stats.Messages().empty());
+  ASSERT_GE(stats.Messages().back().transitions_sent, 400);
+  Start("replay", {kBin + "/replay_server/ddpgfd-replay", "--obs_dim", "35", "--act_dim", "7", "--n_step", "10", "--gamma",
+                   "0.97", "--rate_limiter.replay_ratio", "0", "--data_dir", Path("replay")});
+  EXPECT_EQ(actor.Wait(120000), 0);
+  EXPECT_EQ(Stop("replay"), 0);
+  int duplicates = 0;
+  const auto logged = LoggedBatches(Path("replay/transitions.lcmlog"), &duplicates);
+  EXPECT_EQ(duplicates, 0);
+  const auto [steps, batches] = ActorTotals(Path("actor-0.log"));
+  EXPECT_GE(steps, 4000);  // checked between episodes
+  ASSERT_GT(batches, 0);
+  const auto& seqs = logged.count(0) ? logged.at(0) : std::map<int64_t, int>{};
+  EXPECT_EQ(static_cast<int64_t>(seqs.size()), batches);
+  int64_t transitions = 0, expect = 0;
+  for (const auto& [seq, n] : seqs) {
+    EXPECT_EQ(seq, expect++) << "a gap";
+    transitions += n;
+  }
+  EXPECT_EQ(transitions, steps) << "every step once";
+}
+
 TEST_F(Stack, LearnerKilledResumesAndVersionsNeverGoBack) {
   bus::Bus bus{bus::BusConfig{}};
   testing::Inbox<ddpgfd_msgs::policy_weights_t> weights;
