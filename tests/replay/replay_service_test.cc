@@ -29,6 +29,15 @@ bus::BusConfig InProcess() {
   return c;
 }
 
+// A 12-step batch of actor 7 built with the server's n and gamma.
+ddpgfd_msgs::transition_batch_t Batch(int64_t stream, int64_t seq, int64_t first_unacked = 0) {
+  auto batch = msgs::EpisodeToBatch(MakeEpisode(12), 10, 0.97f, false, 0, /*actor_id=*/7, seq);
+  batch.seq = seq;
+  batch.stream_id = stream;
+  batch.first_unacked_seq = first_unacked;
+  return batch;
+}
+
 replay::ReplayServiceConfig ServerConfig() {
   replay::ReplayServiceConfig c;
   c.obs_dim = 3;
@@ -84,9 +93,7 @@ TEST(ReplayService, AStreamStartsAtSeqZeroWhicheverBatchArrivesFirst) {
     if (a.actor_id == 7 && a.stream_id == 55) acked.push_back(a.acked_seq);
   });
   auto send = [&](int64_t seq) {
-    auto batch = msgs::EpisodeToBatch(MakeEpisode(12), 10, 0.97f, false, 0, /*actor_id=*/7, seq);
-    batch.seq = seq;
-    batch.stream_id = 55;
+    auto batch = Batch(55, seq);
     batch.never_wait = true;
     ASSERT_TRUE(pub.Publish(batch).ok());
   };
@@ -115,12 +122,7 @@ TEST(ReplayService, ARestartedActorsNewStreamIsStoredNotTakenForDuplicates) {
   bus::Bus bus(InProcess());
   replay::ReplayService server(bus, ServerConfig());
   auto pub = bus.MakePublisher(bus::kTransitions);
-  auto send = [&](int64_t stream, int64_t seq) {
-    auto batch = msgs::EpisodeToBatch(MakeEpisode(12), 10, 0.97f, false, 0, /*actor_id=*/7, seq);
-    batch.seq = seq;
-    batch.stream_id = stream;
-    ASSERT_TRUE(pub.Publish(batch).ok());
-  };
+  auto send = [&](int64_t stream, int64_t seq) { ASSERT_TRUE(pub.Publish(Batch(stream, seq)).ok()); };
   for (int64_t seq = 0; seq < 3; ++seq) send(1, seq);
   ASSERT_TRUE(Eventually([&] { return server.next_seqs()[{7, 1}] == 3; }));
   send(2, 0);
@@ -139,13 +141,7 @@ TEST(ReplayService, AStreamSkipsToTheOldestBatchTheActorHoldsAndNoFurther) {
   bus::Bus bus(InProcess());
   replay::ReplayService server(bus, ServerConfig());
   auto pub = bus.MakePublisher(bus::kTransitions);
-  auto send = [&](int64_t seq, int64_t first_unacked) {
-    auto batch = msgs::EpisodeToBatch(MakeEpisode(12), 10, 0.97f, false, 0, /*actor_id=*/7, seq);
-    batch.seq = seq;
-    batch.stream_id = 9;
-    batch.first_unacked_seq = first_unacked;
-    ASSERT_TRUE(pub.Publish(batch).ok());
-  };
+  auto send = [&](int64_t seq, int64_t first_unacked) { ASSERT_TRUE(pub.Publish(Batch(9, seq, first_unacked)).ok()); };
   send(101, 100);  // holds 100 and 101: 0..99 are gone
   ASSERT_TRUE(Eventually([&] { return server.counters().out_of_order_batches == 1; }));
   EXPECT_EQ(server.counters().skipped_batches, 100);
