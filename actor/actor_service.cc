@@ -9,6 +9,7 @@
 #include "common/seed.h"
 #include "msgs/episode_message.h"
 #include "msgs/policy_weights.h"
+#include "common/config/config_checks.h"
 #include "common/error.h"
 #include "common/time.h"
 
@@ -46,10 +47,10 @@ void ActorServiceConfig::Validate() const {
   if (!(max_unacked_mb > 0.0 && max_unacked_mb <= 1e6)) throw StartupError("max_unacked_mb: use (0, 1e6]");
   if (eval_episodes < 1) throw StartupError("eval_episodes: must be >= 1");
   if (eval_every_episodes < 0) throw StartupError("eval_every_episodes: must be >= 0");
-  if (!(resend_after_s > 0.0)) throw StartupError("resend_after_s: must be > 0");
+  RequireSeconds("resend_after_s", resend_after_s);
   if (max_env_steps < 0) throw StartupError("max_env_steps: must be >= 0");
   if (max_episodes < 0) throw StartupError("max_episodes: must be >= 0");
-  if (!(stats_every_s > 0.0)) throw StartupError("stats_every_s: must be > 0");
+  RequireSeconds("stats_every_s", stats_every_s);
 }
 
 void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {

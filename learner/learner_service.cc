@@ -8,6 +8,7 @@
 
 #include "msgs/policy_weights.h"
 #include "msgs/sample_message.h"
+#include "common/config/config_checks.h"
 #include "common/error.h"
 #include "common/time.h"
 #include "nn/param_file.h"
@@ -26,10 +27,13 @@ void LearnerServiceConfig::Validate() const {
   }
   if (pretrain_updates < 0) throw StartupError("pretrain_updates: must be >= 0");
   if (publish_every < 1) throw StartupError("publish_every: must be >= 1");
-  if (!(checkpoint_every_s > 0.0)) throw StartupError("checkpoint_every_s: must be > 0");
+  RequireSeconds("checkpoint_every_s", checkpoint_every_s);
   if (max_updates < 0) throw StartupError("max_updates: must be >= 0");
-  if (!(request_timeout_s > 0.0)) throw StartupError("request_timeout_s: must be > 0");
-  if (!(stats_every_s > 0.0)) throw StartupError("stats_every_s: must be > 0");
+  RequireSeconds("request_timeout_s", request_timeout_s);
+  RequireSeconds("stats_every_s", stats_every_s);
+  // Outputs now, not at the first checkpoint or at shutdown.
+  if (!checkpoint_dir.empty()) RequireWritableDirectory("checkpoint_dir", checkpoint_dir);
+  if (!policy_out.empty()) RequireWritableFileDirectory("policy_out", policy_out);
 }
 
 void RegisterLearnerServiceConfig(ConfigRegistry& r, LearnerServiceConfig& c) {

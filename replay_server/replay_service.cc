@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/config/config_checks.h"
 #include "common/error.h"
 #include "common/time.h"
 #include "core/nstep.h"
@@ -21,11 +22,12 @@ void ReplayServiceConfig::Validate() const {
   }
   if (n_step < 1 || n_step > 1000) throw StartupError("n_step: must be in [1, 1000]");
   if (!(gamma >= 0.0 && gamma <= 1.0)) throw StartupError("gamma: must be in [0, 1]");
-  if (capacity < 1) throw StartupError("capacity: must be >= 1");
+  if (capacity < 1 || capacity >= (int64_t{1} << 31)) throw StartupError("capacity: must be in [1, 2^31)");
   if (!(alpha >= 0.0 && alpha <= 1.0)) throw StartupError("alpha: must be in [0, 1]");
   if (seed < 0) throw StartupError("seed: must be >= 0");
-  if (!(snapshot_every_s > 0.0)) throw StartupError("snapshot_every_s: must be > 0");
-  if (!(stats_every_s > 0.0)) throw StartupError("stats_every_s: must be > 0");
+  RequireSeconds("snapshot_every_s", snapshot_every_s);
+  RequireSeconds("stats_every_s", stats_every_s);
+  if (!data_dir.empty()) RequireWritableDirectory("data_dir", data_dir);
   rate_limiter.Validate();
 }
 

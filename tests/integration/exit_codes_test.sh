@@ -35,6 +35,28 @@ expect_exit2 "replay, unknown reward" "sparse | shaped" \
 expect_exit2 "actor, unknown reward" "sparse | shaped" "$build/actor/ddpgfd-actor" "${inproc[@]}" --reward dense
 expect_exit2 "train, unknown algo" "ddpgfd | bc" "$build/tools/ddpgfd" train --algo ppo --out "$tmp/run"
 expect_exit2 "demos, unknown task" "task" "$build/tools/ddpgfd" demos --task nosuch --count 1 --out "$tmp/d.lcmlog"
+# Issue 13's outside tester: outputs and periods are checked at start, not at the
+# first checkpoint or at shutdown, and no value overflows into a wrong message.
+touch "$tmp/a-file"
+expect_exit2 "learner, checkpoint_dir is a file" "checkpoint_dir" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --checkpoint_dir "$tmp/a-file"
+expect_exit2 "learner, policy_out in no directory" "policy_out" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --policy_out /no/such/dir/p.nn
+expect_exit2 "learner, a huge layer" "hidden" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --hidden 100000 100000
+expect_exit2 "learner, stats every 1e300 s" "stats_every_s" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --stats_every_s 1e300
+expect_exit2 "replay, data_dir is a file" "data_dir" \
+  "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --data_dir "$tmp/a-file"
+expect_exit2 "replay, capacity 1e10" "capacity" \
+  "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --capacity 10000000000
+expect_exit2 "replay, capacity past int64" "capacity" \
+  "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --capacity 99999999999999999999
+expect_exit2 "replay, stats every 1e300 s" "stats_every_s" \
+  "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --stats_every_s 1e300
+expect_exit2 "actor, resend after 1e300 s" "resend_after_s" \
+  "$build/actor/ddpgfd-actor" "${inproc[@]}" --task slot --resend_after_s 1e300
+expect_exit2 "train, out under a file" "a-file" "$build/tools/ddpgfd" train --distributed --out "$tmp/a-file/run" --env-steps 10
 # The robot path: the key file and the limits are checked before anything moves.
 echo "driver 0000000000000000000000000000000000000000000000000000000000000000" > "$tmp/open.keys"
 chmod 644 "$tmp/open.keys"
