@@ -70,6 +70,12 @@ int main(int argc, char** argv) {
   bool no_evaluator = false;
   train_cmd->add_flag("--no-evaluator", no_evaluator, "--distributed: no evaluator process (no curve)");
   train_cmd->add_flag("--mirror", distributed.mirror, "--distributed: also run ddpgfd-mirror (DDS streams onto LCM for lcm-spy)");
+  train_cmd->add_option("--dds-domain", distributed.dds_domain,
+                        "--distributed: the stack's DDS domain (default: one of this run's own, never 0)")
+      ->check(CLI::Range(0, 230));
+  train_cmd->add_option("--dds-config", distributed.dds_config,
+                        "--distributed: Cyclone DDS config for the stack, XML or file://PATH (default: this host only, "
+                        "loopback)");
   CLI::App* demos_cmd = app.add_subcommand(
       "demos", "record demonstrations into an LCM log: the scripted demonstrator in simulation (default), on the arm "
                "through the safety gate (--robot), or converted from a recorded robot log (--from-log)");

@@ -14,6 +14,14 @@ void ValidateLcmUrl(const std::string& url, const std::string& key) {
 
 }  // namespace
 
+std::string HostLocalDdsConfig() {
+  return "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\"><General><Interfaces>"
+         "<NetworkInterface name=\"lo\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
+         "<MaxMessageSize>65000B</MaxMessageSize></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+         "<MaxAutoParticipantIndex>120</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>"
+         "</Discovery></Domain></CycloneDDS>";
+}
+
 const std::vector<std::pair<std::string_view, TransportKind>>& TransportNames() {
   static const std::vector<std::pair<std::string_view, TransportKind>> names{{"network", TransportKind::kNetwork},
                                                                          {"in_process", TransportKind::kInProcess}};

@@ -33,6 +33,12 @@ struct BusConfig {
   void Validate() const;
 };
 
+// Cyclone DDS on this host only: the loopback interface, no multicast,
+// unicast discovery to 127.0.0.1 (deploy/cyclonedds/loopback.xml, as one
+// line of XML for bus.dds_config). One-host stacks use it, so they never
+// join a lab network's DDS domain.
+std::string HostLocalDdsConfig();
+
 // Declares the bus fields ([bus] in files, --bus.* flags, [channels.NAME] overrides).
 void RegisterBusConfig(ConfigRegistry& registry, BusConfig& config);
 

@@ -138,6 +138,16 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
   EXPECT_GE(summary["env_steps"].get<int64_t>(), 3000);
   EXPECT_GT(summary["updates"].get<int64_t>(), 20000);
   EXPECT_EQ(summary["distributed"]["actors"].get<int>(), 2);
+  // The stack stayed on this host: loopback-only DDS on a domain of its own, never 0.
+  const int domain = summary["distributed"]["dds_domain"].get<int>();
+  EXPECT_GE(domain, 1);
+  EXPECT_LE(domain, 230);
+  EXPECT_TRUE(summary["distributed"]["dds_host_local"].get<bool>());
+  for (const char* log : {"logs/replay.log", "logs/learner.log", "logs/actor-0.log", "logs/evaluator.log"}) {
+    const std::string text = Slurp((out / log).string());
+    EXPECT_NE(text.find("bus.dds_domain_id = " + std::to_string(domain)), std::string::npos) << log;
+    EXPECT_NE(text.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << log;
+  }
   for (const char* f : {"curve.csv", "policy.nn", "checkpoints/latest.json", "replay/transitions.lcmlog",
                         "logs/replay.log", "logs/learner.log", "logs/actor-0.log", "logs/actor-1.log", "logs/evaluator.log"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;

@@ -160,8 +160,19 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     result.demo_mean_steps = static_cast<double>(steps) / std::max<double>(1, static_cast<double>(set.episodes.size()));
   }
 
-  // The stack's view, over the same buses the processes use.
+  // One-host stacks stay on this host: Cyclone DDS on loopback, on this
+  // run's own domain (a quickstart on a lab network joined its domain 0).
   bus::BusConfig bus_config;
+  bus_config.dds_domain_id = options.dds_domain >= 0 ? options.dds_domain : 1 + static_cast<int32_t>(getpid() % 230);
+  bus_config.dds_config = options.dds_config.empty() ? bus::HostLocalDdsConfig() : options.dds_config;
+  bus_config.Validate();
+  const std::vector<std::string> bus_args{"--bus.dds_domain_id", std::to_string(bus_config.dds_domain_id),
+                                          "--bus.dds_config", bus_config.dds_config};
+  auto with_bus = [&](std::vector<std::string> argv) {
+    argv.insert(argv.end(), bus_args.begin(), bus_args.end());
+    return argv;
+  };
+  // The stack's view, over the same buses the processes use.
   bus::Bus bus(bus_config);
   StackView view;
   std::vector<bus::Subscription> subs;
@@ -269,12 +280,12 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
       throw StartupError("--robot: no SAFETY_STATUS and ROBOT_STATE within 20 s (see " + logs + "driver.log, safety.log)");
     }
   }
-  auto replay = std::make_unique<ChildProcess>(replay_args, logs + "replay.log");
-  auto learner = std::make_unique<ChildProcess>(learner_args, logs + "learner.log");
+  auto replay = std::make_unique<ChildProcess>(with_bus(replay_args), logs + "replay.log");
+  auto learner = std::make_unique<ChildProcess>(with_bus(learner_args), logs + "learner.log");
   std::vector<std::unique_ptr<ChildProcess>> actors;
   actors.reserve(static_cast<size_t>(options.actors));
   for (int i = 0; i < options.actors; ++i) {
-    actors.push_back(std::make_unique<ChildProcess>(actor_args(i, false), logs + "actor-" + std::to_string(i) + ".log"));
+    actors.push_back(std::make_unique<ChildProcess>(with_bus(actor_args(i, false)), logs + "actor-" + std::to_string(i) + ".log"));
   }
   for (int i = 0; i < (ro.enabled ? ro.actors : 0); ++i) {
     const int id = RobotOptions::kFirstActorId + i;
@@ -286,12 +297,12 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     } else {
       a.insert(a.end(), {"--initial_weights", "true"});
     }
-    robot_actors.push_back(std::make_unique<ChildProcess>(a, logs + "robot-actor-" + std::to_string(i) + ".log"));
+    robot_actors.push_back(std::make_unique<ChildProcess>(with_bus(a), logs + "robot-actor-" + std::to_string(i) + ".log"));
   }
   std::unique_ptr<ChildProcess> evaluator, mirror;
-  if (options.evaluator) evaluator = std::make_unique<ChildProcess>(actor_args(1000, true), logs + "evaluator.log");
+  if (options.evaluator) evaluator = std::make_unique<ChildProcess>(with_bus(actor_args(1000, true)), logs + "evaluator.log");
   if (options.mirror) {
-    mirror = std::make_unique<ChildProcess>(std::vector<std::string>{FindProgram(options.bin_dir, "ddpgfd-mirror", "tools")},
+    mirror = std::make_unique<ChildProcess>(with_bus({FindProgram(options.bin_dir, "ddpgfd-mirror", "tools")}),
                                             logs + "mirror.log");
   }
 
@@ -429,7 +440,10 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     result.updates = view.learner_step;
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  nlohmann::json extra = {{"distributed", {{"actors", options.actors}, {"publish_every", options.publish_every}}}};
+  nlohmann::json extra = {{"distributed",
+                           {{"actors", options.actors}, {"publish_every", options.publish_every},
+                            {"dds_domain", bus_config.dds_domain_id},
+                            {"dds_host_local", options.dds_config.empty()}}}};
   if (ro.enabled) {
     std::lock_guard lock(view.mutex);
     // The robot's own curve: each noise-free robot episode, and the success

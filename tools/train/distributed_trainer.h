@@ -27,6 +27,11 @@ struct DistributedOptions {
   bool mirror = false;      // also ddpgfd-mirror: DDS streams onto LCM for lcm-spy
   int publish_every = 100;  // learner updates between weight publications
   std::string bin_dir;      // where the ddpgfd-* programs are ("" : next to this one)
+  // The stack's DDS: host-local (loopback only) on a domain of this run's own
+  // (-1: derived from the launcher's pid, never 0, the LAN's and ROS 2's
+  // default), unless a Cyclone config (XML or file://) is given.
+  int dds_domain = -1;
+  std::string dds_config;
   RobotOptions robot;
 };
 
