@@ -219,14 +219,21 @@ TEST(GateSupervisor, ExternalForceFaultsAfter5msOverTheThreshold) {
   EXPECT_EQ(torque.RunUntil(torque.now() + 5 * kMs).fault, FaultCode::kForce);
 }
 
-TEST(GateSupervisor, ForceRunIsTimedByTheDriversMeasurementsNotByDelivery) {
-  Rig rig;
+// Moving, then a 40 N push from the next tick on: returns that tick (t0),
+// reached with no state delivered yet.
+int64_t PushFromNextTick(Rig& rig) {
   StartMoving(rig);
   rig.state().f_ext = {40, 0, 0, 0, 0, 0};
-  // The first state over the threshold, measured at t0, arrives 0.8 ms late
-  // (seen at the tick t0 + 1 ms); the states after it arrive on time.
   const int64_t t0 = rig.now() + kMs;
   rig.RunUntil(t0, false);
+  return t0;
+}
+
+TEST(GateSupervisor, ForceRunIsTimedByTheDriversMeasurementsNotByDelivery) {
+  Rig rig;
+  // The first state over the threshold, measured at t0, arrives 0.8 ms late
+  // (seen at the tick t0 + 1 ms); the states after it arrive on time.
+  const int64_t t0 = PushFromNextTick(rig);
   rig.RunUntil(t0 + kMs, false);
   rig.Deliver(t0, t0 + 800);
   EXPECT_EQ(rig.Tick().state, GateState::kOk);
@@ -241,12 +248,9 @@ TEST(GateSupervisor, ForceRunIsTimedByTheDriversMeasurementsNotByDelivery) {
 
 TEST(GateSupervisor, ForceRunAllowsMicrosecondsOfJitterInTheStampsButNotAPeriod) {
   Rig rig;
-  StartMoving(rig);
-  rig.state().f_ext = {40, 0, 0, 0, 0, 0};
   // The run's first state stamped 30 us late, the one 5 periods on 10 us
   // late: 4.98 ms apart, and still the run's end.
-  const int64_t t0 = rig.now() + kMs;
-  rig.RunUntil(t0, false);
+  const int64_t t0 = PushFromNextTick(rig);
   rig.Deliver(t0 + 30, t0 + 100);
   EXPECT_EQ(rig.Tick().state, GateState::kOk);
   for (int k = 1; k <= 4; ++k) {
@@ -272,12 +276,9 @@ TEST(GateSupervisor, ForceRunAllowsMicrosecondsOfJitterInTheStampsButNotAPeriod)
 
 TEST(GateSupervisor, ForceRunStartsAtAStateTheLoopNeverSaw) {
   Rig rig;
-  StartMoving(rig);
-  rig.state().f_ext = {40, 0, 0, 0, 0, 0};
   // The states measured at t0 and t0 + 1 ms both arrive before the tick at
   // t0 + 1 ms: the loop sees only the second, the run began at the first.
-  const int64_t t0 = rig.now() + kMs;
-  rig.RunUntil(t0, false);
+  const int64_t t0 = PushFromNextTick(rig);
   rig.Deliver(t0, t0 + 300);
   rig.RunUntil(t0 + kMs, false);
   rig.Deliver(t0 + kMs, t0 + kMs);
