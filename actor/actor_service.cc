@@ -54,7 +54,7 @@ void ActorServiceConfig::Validate() const {
 }
 
 void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
-  r.Add("actor_id", &c.actor_id, "this actor's id: (actor_id, seq) names each batch");
+  r.Add("actor_id", &c.actor_id, "this actor's id: (actor_id, stream, seq) names each batch; each process is a new stream");
   r.Add("env", &c.env, "sim (the task simulated here) | robot (the arm through the safety gate; implies never_wait)");
   RegisterRobotEnvironmentConfig(r, c.robot);
   r.Add("task", &c.task, "task: slot, peg, drive, clip, cable");

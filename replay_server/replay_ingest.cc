@@ -1,5 +1,5 @@
 // ReplayService, ingest thread: batches from actors are stored once per
-// (actor_id, seq), in order, logged, and then acknowledged.
+// (actor_id, stream_id, seq), in order, logged, and then acknowledged.
 #include <spdlog/spdlog.h>
 
 #include "replay_server/replay_service.h"

@@ -56,7 +56,7 @@ struct StreamKey {
 struct ReplayServiceCounters {
   int64_t batches_stored = 0;
   int64_t transitions_stored = 0;
-  int64_t duplicate_batches = 0;     // (actor, seq) already held: acknowledged again, not stored
+  int64_t duplicate_batches = 0;     // (actor, stream, seq) already held: acknowledged again, not stored
   int64_t out_of_order_batches = 0;  // a gap before them: the actor resends in order
   int64_t rejected_batches = 0;      // failed validation (sizes, non-finite values, n / gamma)
   int64_t mismatched_batches = 0;    // of those: built with another n or gamma than this server's

@@ -95,7 +95,8 @@ class Stack : public ::testing::Test {
   std::map<std::string, std::unique_ptr<ChildProcess>> processes_;
 };
 
-// Every (actor_id, seq) in the replay server's transition log, with the
+// Every (actor_id, seq) in the replay server's transition log (one stream per
+// actor in these cases), with the
 // transitions each batch held.
 std::map<int32_t, std::map<int64_t, int>> LoggedBatches(const std::string& path, int* duplicates) {
   std::map<int32_t, std::map<int64_t, int>> out;
