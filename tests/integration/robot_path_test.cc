@@ -35,6 +35,7 @@
 #include "common/mutex.h"
 #include "common/process/child_process.h"
 #include "common/time.h"
+#include "tests/support/gate_faults.h"
 #include "tests/support/host_stall_probe.h"
 #include "tests/support/test_files.h"
 #include "msgs/robot_bus_auth.h"
@@ -44,6 +45,7 @@
 namespace ddpgfd {
 namespace {
 
+using testing::IsTimingFault;
 using testing::Slurp;
 using testing::MaxSpeed;
 
@@ -56,9 +58,6 @@ using ddpgfd_msgs::safety_status_t;
 const std::string kBin = DDPGFD_BINARY_DIR;
 const std::string kSource = DDPGFD_SOURCE_DIR;
 constexpr int kActorId = 1;
-
-// The faults a scheduling stall causes (safety/gate_supervisor.h FaultCode).
-bool IsTimingFault(int32_t code) { return code == 1 || code == 5 || code == 7; }
 
 class RobotPath : public ::testing::Test {
  protected:
@@ -246,8 +245,8 @@ TEST_F(RobotPath, RobotActorKilledTheArmRestsAndARestartResumes) {
   ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return reports_.size() >= 1; }, 60'000)) << "no episode in 60 s";
   // Mid-motion (an episode or a reset under way): kill -9.
   ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return last_state_ && MaxSpeed(last_state_->qd) > 0.05; }, 20'000)) << "the arm never moved";
-  processes_["actor"]->Signal(SIGKILL);
-  ASSERT_TRUE(processes_["actor"]->Wait(5000).has_value());
+  processes_.at("actor")->Signal(SIGKILL);
+  ASSERT_TRUE(processes_.at("actor")->Wait(5000).has_value());
   const int64_t killed = MonotonicNs();
   // The gate's agent watchdog (300 ms) takes over and brings the arm to rest.
   EXPECT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return last_status_ && last_status_->state == safety_status_t::STATE_AGENT_STALE; }, 1000))
@@ -287,8 +286,8 @@ TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesO
   ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return !reports_.empty() && reports_.back().policy_version >= 0; }, 120'000))
       << "no episode acted with the learner's weights";
   // kill -9 the learner: the robot acts on with its last weights.
-  processes_["learner"]->Signal(SIGKILL);
-  ASSERT_TRUE(processes_["learner"]->Wait(5000).has_value());
+  processes_.at("learner")->Signal(SIGKILL);
+  ASSERT_TRUE(processes_.at("learner")->Wait(5000).has_value());
   size_t at_kill = Reports();
   int64_t version = 0;
   {
@@ -301,8 +300,8 @@ TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesO
     for (size_t i = at_kill + 1; i < reports_.size(); ++i) EXPECT_GE(reports_[i].policy_version, version);
   }
   // kill -9 the replay server: the robot acts on, its batches wait unacknowledged.
-  processes_["replay"]->Signal(SIGKILL);
-  ASSERT_TRUE(processes_["replay"]->Wait(5000).has_value());
+  processes_.at("replay")->Signal(SIGKILL);
+  ASSERT_TRUE(processes_.at("replay")->Wait(5000).has_value());
   at_kill = Reports();
   ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return reports_.size() >= at_kill + 2; }, 60'000)) << "the actor stopped with the replay server";
   // The replay server restarts on its data directory: what the actor sent while it was down arrives.
@@ -314,8 +313,8 @@ TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesO
   Start("learner", learner);
   ASSERT_TRUE(WaitFor([&]() REQUIRES(mutex_) { return replay_stats_.has_value(); }, 30'000));
   // Stop the actor; its last ACTOR_STATS counts what it sent (and, stopping, it waits for the acks).
-  processes_["actor"]->Signal(SIGTERM);
-  ASSERT_TRUE(processes_["actor"]->Wait(30'000).has_value());
+  processes_.at("actor")->Signal(SIGTERM);
+  ASSERT_TRUE(processes_.at("actor")->Wait(30'000).has_value());
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // one more REPLAY_STATS
   MutexLock lock(mutex_);
   ASSERT_TRUE(actor_stats_.has_value());

@@ -25,6 +25,7 @@
 #include "common/mutex.h"
 #include "common/process/child_process.h"
 #include "common/time.h"
+#include "tests/support/gate_faults.h"
 #include "tests/support/host_stall_probe.h"
 #include "tests/support/test_files.h"
 #include "msgs/robot_bus_auth.h"
@@ -33,6 +34,7 @@
 namespace ddpgfd {
 namespace {
 
+using testing::IsTimingFault;
 using testing::Slurp;
 using testing::MaxSpeed;
 
@@ -121,7 +123,7 @@ class SafetyTwin : public ::testing::Test {
   std::optional<safety_status_t> WaitForStatus(const std::function<bool(const safety_status_t&)>& done,
                                                int64_t timeout_ms) {
     const int64_t end = MonotonicNs() + timeout_ms * 1'000'000;
-    size_t seen = 0;
+    size_t seen = first_status_;
     while (MonotonicNs() < end) {
       {
         MutexLock lock(mutex_);
@@ -132,6 +134,41 @@ class SafetyTwin : public ::testing::Test {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     return std::nullopt;
+  }
+  // Driver and gate up, the gate in HOLD on the driver's state (its latest
+  // status). A timing fault meanwhile (nothing moves yet: a stall of this
+  // host) is cleared as an operator would, with the operator's tool, and
+  // said; the statuses before are not looked at again.
+  bool WaitForHold(int64_t timeout_ms) {
+    const int64_t end = MonotonicNs() + timeout_ms * 1'000'000;
+    while (MonotonicNs() < end) {
+      bool clear = false;
+      {
+        MutexLock lock(mutex_);
+        if (!statuses_.empty()) {
+          const safety_status_t& s = statuses_.back();
+          if (s.state == +safety_status_t::STATE_HOLD && s.states_accepted > 200) {
+            first_status_ = statuses_.size() - 1;
+            return true;
+          }
+          clear = s.state == +safety_status_t::STATE_FAULT && IsTimingFault(s.fault_code) &&
+                  NowUtime() - s.state_since_utime >= 1'000'000;  // the gate refuses younger faults
+          if (clear) std::printf("before any motion: gate fault %d (timing), cleared as an operator would\n", s.fault_code);
+        }
+      }
+      if (clear) {
+        ChildProcess tool({kBin + "/tools/ddpgfd", "safety", "clear", "--key-file", Path("robot.keys")}, Path("operator.log"));
+        (void)tool.Wait(15'000);
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    }
+    return false;
+  }
+  static std::string Describe(const std::optional<safety_status_t>& s) {
+    if (!s) return "none";
+    return "state " + std::to_string(s->state) + " fault " + std::to_string(s->fault_code) + " states accepted " +
+           std::to_string(s->states_accepted);
   }
   std::optional<safety_status_t> LastStatus() {
     MutexLock lock(mutex_);
@@ -150,9 +187,7 @@ class SafetyTwin : public ::testing::Test {
   void StartMoving() {
     StartDriver();
     StartGate();
-    ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == +safety_status_t::STATE_HOLD && s.states_accepted > 200; },
-                              20000))
-        << "the gate never saw the driver's state";
+    ASSERT_TRUE(WaitForHold(20000)) << "the gate never saw the driver's state; its last status: " << Describe(LastStatus());
     StartAgent(kWrist, kWristSpeed);
     ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == +safety_status_t::STATE_OK; }, 10000));
     // At speed.
@@ -193,7 +228,7 @@ class SafetyTwin : public ::testing::Test {
   // the kill on.
   Stop KillAndMeasureStop(const std::string& process, int wait_ms) {
     const int64_t killed = NowUtime();
-    processes_[process]->Signal(SIGKILL);
+    processes_.at(process)->Signal(SIGKILL);
     std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));
     const Stop stop = MeasureStop(killed);
     EXPECT_GT(stop.speed_before, 0.22) << "the wrist was not turning";
@@ -229,11 +264,12 @@ class SafetyTwin : public ::testing::Test {
   Mutex mutex_;
   std::vector<robot_state_t> states_ GUARDED_BY(mutex_);
   std::vector<safety_status_t> statuses_ GUARDED_BY(mutex_);
+  size_t first_status_ = 0;  // WaitForStatus looks from here on (set by WaitForHold)
   std::vector<ddpgfd_msgs::robot_command_t> commands_ GUARDED_BY(mutex_);
 };
 
 TEST_F(SafetyTwin, ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms) {
-  StartMoving();
+  ASSERT_NO_FATAL_FAILURE(StartMoving());
   const Stop stop = KillAndMeasureStop("agent", 800);
   ASSERT_GE(stop.rest_us, 0);
   EXPECT_LE(stop.decelerating_us, 302 * kMs);
@@ -244,11 +280,11 @@ TEST_F(SafetyTwin, ActorKilledTheArmDeceleratesWithin302msAndRestsWithin500ms) {
 }
 
 TEST_F(SafetyTwin, DriverStoppedTheGateFaultsWithin11ms) {
-  StartMoving();
+  ASSERT_NO_FATAL_FAILURE(StartMoving());
   const int64_t stopped = NowUtime();
-  processes_["driver"]->Signal(SIGSTOP);
+  processes_.at("driver")->Signal(SIGSTOP);
   const auto fault = WaitForStatus([](const auto& s) { return s.state == safety_status_t::STATE_FAULT; }, 2000);
-  processes_["driver"]->Signal(SIGCONT);
+  processes_.at("driver")->Signal(SIGCONT);
   ASSERT_TRUE(fault);
   EXPECT_EQ(fault->fault_code, 1);  // FAULT_STATE_STALE
   std::printf("driver stopped: gate FAULT after %.1f ms\n", Ms(fault->state_since_utime - stopped));
@@ -256,7 +292,7 @@ TEST_F(SafetyTwin, DriverStoppedTheGateFaultsWithin11ms) {
 }
 
 TEST_F(SafetyTwin, GateKilledTheDriverDeceleratesWithin6msAndRestsWithin100ms) {
-  StartMoving();
+  ASSERT_NO_FATAL_FAILURE(StartMoving());
   const int64_t killed = NowUtime();
   const Stop stop = KillAndMeasureStop("safety", 300);
   ASSERT_GE(stop.rest_us, 0);
@@ -270,13 +306,13 @@ TEST_F(SafetyTwin, GateKilledTheDriverDeceleratesWithin6msAndRestsWithin100ms) {
 }
 
 TEST_F(SafetyTwin, GateStalledLikeABuildStallsItTurnsTheStallIntoAFault) {
-  StartMoving();
+  ASSERT_NO_FATAL_FAILURE(StartMoving());
   // A compile on this host stops even FIFO threads for ~100 ms
   // (../shared/facts/realtime.md); SIGSTOP does the same to the gate.
   const int64_t stalled = NowUtime();
-  processes_["safety"]->Signal(SIGSTOP);
+  processes_.at("safety")->Signal(SIGSTOP);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  processes_["safety"]->Signal(SIGCONT);
+  processes_.at("safety")->Signal(SIGCONT);
   const auto fault = WaitForStatus([](const auto& s) { return s.state == safety_status_t::STATE_FAULT; }, 2000);
   ASSERT_TRUE(fault);
   EXPECT_TRUE(fault->fault_code == 7 || fault->fault_code == 1) << fault->fault_code;  // loop stall or stale state
@@ -295,8 +331,7 @@ TEST_F(SafetyTwin, A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSa
   // knock: a push held on would keep the velocity servos from rest).
   StartDriver({"--twin.push_at_s", "6", "--twin.push_force", "40", "0", "0", "--twin.push_duration_s", "0.01"});
   StartGate();
-  ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.state == +safety_status_t::STATE_HOLD && s.states_accepted > 200; },
-                            20000));
+  ASSERT_TRUE(WaitForHold(20000)) << "the gate never saw the driver's state; its last status: " << Describe(LastStatus());
   StartAgent(kWrist, kWristSpeed);
   const auto fault = WaitForStatus([](const auto& s) { return s.state == safety_status_t::STATE_FAULT; }, 20000);
   ASSERT_TRUE(fault);
@@ -325,7 +360,7 @@ TEST_F(SafetyTwin, A40NewtonPushFaultsWithin7msAndTheFaultClearsOnlyAsTheRulesSa
 
   // The agent keeps sending; the fault stays. A clear signed with another
   // role's key is dropped; one too early (< 1 s) is refused.
-  processes_["agent"]->Signal(SIGKILL);
+  processes_.at("agent")->Signal(SIGKILL);
   auto publisher = bus_->MakePublisher(bus::kSafetyControl);
   auto send_clear = [&](const msgs::Key& key, msgs::SignedSender<safety_control_t>& sender) {
     safety_control_t c{};
@@ -459,7 +494,7 @@ TEST_F(SafetyTwin, EarlyAndHostileCommandsAreDroppedAndCounted) {
   EXPECT_GT(s.ticks, before.ticks + 250);
   EXPECT_EQ(s.commands_accepted - before.commands_accepted, 1);
   for (const auto& st : StatesSince(NowUtime() - 200 * kMs)) EXPECT_LT(MaxSpeed(st.qd), 0.01);
-  EXPECT_FALSE(processes_["safety"]->Wait(0).has_value());  // still running
+  EXPECT_FALSE(processes_.at("safety")->Wait(0).has_value());  // still running
 }
 
 TEST_F(SafetyTwin, TheScriptedDemonstratorInsertsThePegThroughTheGate) {

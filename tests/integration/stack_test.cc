@@ -87,8 +87,8 @@ class Stack : public ::testing::Test {
   }
   // Stops `name` with SIGTERM and returns its exit status.
   std::optional<int> Stop(const std::string& name) {
-    processes_[name]->Signal(SIGTERM);
-    return processes_[name]->Wait(60000);
+    processes_.at(name)->Signal(SIGTERM);
+    return processes_.at(name)->Wait(60000);
   }
 
   fs::path dir_;
@@ -189,8 +189,8 @@ TEST_F(Stack, ReplayKilledAndRestartedLosesNothing) {
     if (!m.empty() && m.back().inserted_total > 800) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  processes_["replay"]->Signal(SIGKILL);
-  ASSERT_TRUE(processes_["replay"]->Wait(5000));
+  processes_.at("replay")->Signal(SIGKILL);
+  ASSERT_TRUE(processes_.at("replay")->Wait(5000));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   StartReplay();
   EXPECT_TRUE(WaitForText(Path("replay.log"), "restored", 30000));
@@ -264,8 +264,8 @@ TEST_F(Stack, LearnerKilledResumesAndVersionsNeverGoBack) {
   StartActor(0);
   ASSERT_TRUE(WaitForText(Path("checkpoints/latest.json"), "updates", 60000));
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  processes_["learner"]->Signal(SIGKILL);
-  ASSERT_TRUE(processes_["learner"]->Wait(5000));
+  processes_.at("learner")->Signal(SIGKILL);
+  ASSERT_TRUE(processes_.at("learner")->Wait(5000));
   std::ifstream in(Path("checkpoints/latest.json"));
   const auto checkpoint = nlohmann::json::parse(in);
   const size_t before = weights.Messages().size();
