@@ -48,9 +48,11 @@ void ActorServiceConfig::Validate() const {
   if (eval_episodes < 1) throw StartupError("eval_episodes: must be >= 1");
   if (eval_every_episodes < 0) throw StartupError("eval_every_episodes: must be >= 0");
   RequireSeconds("resend_after_s", resend_after_s);
+  if (max_version_jump < 1) throw StartupError("max_version_jump: must be >= 1");
   if (max_env_steps < 0) throw StartupError("max_env_steps: must be >= 0");
   if (max_episodes < 0) throw StartupError("max_episodes: must be >= 0");
   RequireSeconds("stats_every_s", stats_every_s);
+  if (!summary_out.empty()) RequireWritableFileDirectory("summary_out", summary_out);
 }
 
 void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
@@ -67,6 +69,8 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
         "training actor: every k-th episode without noise, reported as an evaluation (still sent; 0: never)");
   r.Add("n_step", &c.n_step, "n of the n-step return");
   r.Add("gamma", &c.gamma, "discount of the n-step return");
+  r.Add("summary_out", &c.summary_out, "at exit, write this process's totals here as JSON (empty: none)");
+  r.Add("max_version_jump", &c.max_version_jump, "weights more than this many versions past the ones in use are refused");
   r.Add("initial_weights", &c.initial_weights, "act with untrained weights until the learner's arrive");
   r.Add("policy", &c.policy_file, "act with this policy file (policy.nn of ddpgfd train) until the learner's weights arrive");
   r.Add("hidden", &c.hidden, "hidden layer widths of the initial weights");
@@ -171,6 +175,11 @@ int64_t ActorService::dropped_batches() const {
   return dropped_batches_;
 }
 
+int64_t ActorService::refused_messages() const {
+  MutexLock lock(mutex_);
+  return refused_messages_;
+}
+
 int64_t ActorService::unacked_bytes() const {
   MutexLock lock(mutex_);
   return unacked_bytes_;
@@ -192,19 +201,37 @@ void ActorService::OnWeights(const ddpgfd_msgs::policy_weights_t& m) {
   const Status parsed = msgs::FromWeightsMessage(m, env_->obs_dim(), env_->act_dim(), p.get());
   MutexLock lock(mutex_);
   if (!parsed.ok()) {
-    if (++weights_rejected_ == 1) spdlog::warn("weights version {} refused: {}", m.version, parsed.message());
+    Refused("weights version " + std::to_string(m.version) + ": " + parsed.message());
     return;
   }
   if (policy_ && policy_->version >= p->version) return;  // versions only go forward
+  // Forward, but not by more than the window (both >= 0: no overflow).
+  if (policy_ && policy_->version >= 0 && p->version - policy_->version > config_.max_version_jump) {
+    Refused("weights version " + std::to_string(p->version) + ": more than max_version_jump past " +
+            std::to_string(policy_->version));
+    return;
+  }
   const bool first = !policy_ || policy_->version < 0;
   policy_ = std::move(p);
   if (first) spdlog::info("acting with weights version {}", policy_->version);
   wake_.notify_all();
 }
 
+void ActorService::Refused(const std::string& what) {
+  const int64_t n = ++refused_messages_;
+  if ((n & (n - 1)) == 0) spdlog::warn("refused ({} so far): {}", n, what);
+}
+
 void ActorService::OnAck(const ddpgfd_msgs::transition_ack_t& ack) {
   if (ack.actor_id != config_.actor_id || ack.stream_id != stream_id_) return;
   MutexLock lock(mutex_);
+  if (ack.acked_seq > sent_through_) {
+    // Nothing past it was sent: forging it would make this actor forget
+    // batches the server never stored.
+    Refused("an ack through seq " + std::to_string(ack.acked_seq) + " where " + std::to_string(sent_through_) +
+            " is the newest sent");
+    return;
+  }
   if (ack.server_id != server_id_) {
     if (server_id_ != 0 && !unacked_.empty()) last_ack_progress_ns_ = 0;  // a new server: resend now
     server_id_ = ack.server_id;
@@ -230,6 +257,7 @@ void ActorService::SendBatch(ddpgfd_msgs::transition_batch_t batch) {
     if (unacked_.empty()) last_ack_progress_ns_ = MonotonicNs();
     unacked_bytes_ += batch.getEncodedSize();
     unacked_.emplace(batch.seq, batch);
+    sent_through_ = batch.seq;
     // Over the budget: the oldest go (never the newest), counted; the server
     // skips to first_unacked_seq and counts them too.
     const auto budget = static_cast<int64_t>(config_.max_unacked_mb * 1024 * 1024);
@@ -287,6 +315,7 @@ void ActorService::PublishStats(double steps_per_s, bool waiting) {
     MutexLock lock(mutex_);
     s.unacked_batches = static_cast<int64_t>(unacked_.size());
     s.dropped_batches = dropped_batches_;
+    s.refused_messages = refused_messages_;
   }
   stats_pub_.PublishBestEffort(s);
 }

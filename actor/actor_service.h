@@ -38,7 +38,12 @@ struct ActorServiceConfig {
   bool initial_weights = false;   // act before any weights arrive, with untrained ones
   std::string policy_file;        // act with this policy file (`ddpgfd train`'s policy.nn) until newer weights arrive
   std::vector<int32_t> hidden{64, 64};  // their shape (initial_weights)
-  int32_t max_unacked = 8;        // batches in flight before a sim actor waits
+  // Batches in flight before a sim actor waits. 1: what the replay holds back
+  // (its rate limiter holds inserts while the learner catches up) is data
+  // from older policies, and learning waits for it: with 8, two actors on
+  // slot swung from 100% to 0% and back (3 of 8 runs ended below 90%); with
+  // 1, 6 of 6 held 100% from env step 1000 on (docs/RESULTS.md).
+  int32_t max_unacked = 1;
   // Memory for unacknowledged batches (a never-wait actor keeps acting while
   // the replay server is away): over it, the oldest are dropped and counted.
   double max_unacked_mb = 1024;
@@ -46,9 +51,16 @@ struct ActorServiceConfig {
   // Unacknowledged batches are resent at once when a new replay server shows
   // itself (another server_id in its acks), and after this long without any ack.
   double resend_after_s = 10.0;
+  // A weights version more than this many past the one in use is refused and
+  // counted (a forged 2^62 would otherwise shadow the learner for good); a
+  // restarted learner jumps by at most its reservation block (1000).
+  int64_t max_version_jump = 100000;
   int64_t max_env_steps = 0;      // stop after this many steps (0: until stopped)
   int64_t max_episodes = 0;       // stop after this many (finished, not aborted) episodes (0: until stopped)
   double stats_every_s = 1.0;
+  // At exit: this process's own totals as JSON (env_steps, episodes, batches,
+  // ...), for a launcher that must not trust what anyone can send on the bus.
+  std::string summary_out;
 
   void Validate() const;  // throws StartupError naming the field
 };
@@ -78,6 +90,7 @@ class ActorService {
   int64_t episodes() const { return episodes_; }
   int64_t successes() const { return successes_; }
   int64_t dropped_batches() const EXCLUDES(mutex_);
+  int64_t refused_messages() const EXCLUDES(mutex_);  // weights and acks refused (see actor_stats_t)
   int64_t unacked_bytes() const EXCLUDES(mutex_);
   int64_t policy_version() const EXCLUDES(mutex_);
 
@@ -85,6 +98,7 @@ class ActorService {
   static int64_t NewStreamId();  // random, positive
   void OnWeights(const ddpgfd_msgs::policy_weights_t& m) EXCLUDES(mutex_);
   void OnAck(const ddpgfd_msgs::transition_ack_t& ack) EXCLUDES(mutex_);
+  void Refused(const std::string& what) REQUIRES(mutex_);  // counted, logged at powers of two
   void SendBatch(ddpgfd_msgs::transition_batch_t batch) EXCLUDES(mutex_);
   // Publishes a batch: at once (sim actors), or through the sender thread (never_wait).
   void Publish(ddpgfd_msgs::transition_batch_t batch) EXCLUDES(mutex_);
@@ -109,7 +123,8 @@ class ActorService {
   int64_t dropped_batches_ GUARDED_BY(mutex_) = 0;
   int64_t server_id_ GUARDED_BY(mutex_) = 0;  // of the replay server that acknowledged last
   int64_t last_ack_progress_ns_ GUARDED_BY(mutex_) = 0;
-  int64_t weights_rejected_ GUARDED_BY(mutex_) = 0;
+  int64_t sent_through_ GUARDED_BY(mutex_) = -1;  // the newest seq sent: acks beyond it are forged
+  int64_t refused_messages_ GUARDED_BY(mutex_) = 0;  // weights and acks
   std::deque<ddpgfd_msgs::transition_batch_t> outbox_ GUARDED_BY(mutex_);  // never_wait: for the sender thread
   bool sender_stop_ GUARDED_BY(mutex_) = false;
   std::condition_variable outbox_wake_;

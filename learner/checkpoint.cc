@@ -4,7 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "nn/param_file.h"
 
@@ -13,17 +15,6 @@ namespace ddpgfd::learner {
 namespace fs = std::filesystem;
 
 namespace {
-
-void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
 
 void CopyAdam(const nn::LoadedNetwork& from, nn::Adam& to, const std::string& where) {
   if (!from.has_optimizer || from.adam_m.size() != to.m().size()) throw StartupError(where + ": optimiser state missing or of another size");
@@ -48,7 +39,7 @@ void SaveCheckpoint(const std::string& dir, const DdpgfdLearner& learner, const 
                                  {"updates", counters.updates},
                                  {"policy_version", counters.policy_version},
                                  {"pretrained", counters.pretrained}};
-  WriteAtomically(dir + "/latest.json", latest.dump(2) + "\n");
+  WriteFileAtomically(dir + "/latest.json", latest.dump(2) + "\n");
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string f = entry.path().filename().string();
     if (f.rfind("checkpoint-", 0) == 0 && f != name) fs::remove(entry.path());
@@ -107,15 +98,20 @@ VersionReservation::VersionReservation(const std::string& dir) : path_(dir.empty
     std::ifstream in(path_);
     in >> reserved_;
     if (!in) throw StartupError(path_ + ": not a version reservation");
+    // INT64_MAX would wrap the next reservation negative: versions would go back.
+    if (reserved_ < 0 || reserved_ > kMaxVersion) {
+      throw StartupError(path_ + ": reserved version " + std::to_string(reserved_) + " is outside [0, 2^62]");
+    }
     next_ = reserved_;
   }
 }
 
 int64_t VersionReservation::Next() {
+  if (next_ >= kMaxVersion) throw std::runtime_error("weights versions exhausted (2^62)");
   if (next_ >= reserved_ && !path_.empty()) {
     reserved_ = next_ + 1000;
     fs::create_directories(fs::path(path_).parent_path());
-    WriteAtomically(path_, std::to_string(reserved_) + "\n");
+    WriteFileAtomically(path_, std::to_string(reserved_) + "\n");
   }
   return next_++;
 }

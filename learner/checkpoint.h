@@ -34,6 +34,7 @@ std::optional<CheckpointCounters> LoadCheckpoint(const std::string& dir, DdpgfdL
 // versions are reserved in blocks in DIR/versions (written before use).
 class VersionReservation {
  public:
+  static constexpr int64_t kMaxVersion = int64_t{1} << 62;  // 1e9 publications a second for 146 years
   explicit VersionReservation(const std::string& dir);  // reads the reserved floor
   // The next version (> every version handed out before, in any run).
   int64_t Next();

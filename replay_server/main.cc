@@ -25,8 +25,8 @@ int main(int argc, char** argv) {
     WaitForTerminationSignal();
     const auto c = service.counters();
     spdlog::info("stopping: stored {} batches ({} transitions), {} duplicates, {} refused ({} with another n or "
-                 "gamma), {} responses",
+                 "gamma), {} responses, {} sample requests refused (over max_pending_requests)",
                  c.batches_stored, c.transitions_stored, c.duplicate_batches, c.rejected_batches, c.mismatched_batches,
-                 c.responses);
+                 c.responses, c.refused_requests);
   });
 }

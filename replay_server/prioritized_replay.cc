@@ -20,6 +20,7 @@ void ReplayConfig::Validate() const {
   if (!(alpha >= 0.0 && alpha <= 1.0)) throw StartupError("replay.alpha: must be in [0, 1]");
   if (!(initial_priority > 0.0)) throw StartupError("replay.initial_priority: must be > 0");
   if (!(min_priority > 0.0)) throw StartupError("replay.min_priority: must be > 0");
+  if (!(max_priority >= initial_priority)) throw StartupError("replay.max_priority: must be >= initial_priority");
 }
 
 PrioritizedReplay::PrioritizedReplay(ReplayConfig config)
@@ -128,7 +129,7 @@ bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng
 
 PrioritizedReplay::UpdateResult PrioritizedReplay::UpdatePriority(ReplayKey key, double priority) {
   std::lock_guard lock(mutex_);
-  if (!std::isfinite(priority) || priority < 0.0) {
+  if (!std::isfinite(priority) || priority < 0.0 || priority > config_.max_priority) {
     ++counters_.rejected_priorities;
     return UpdateResult::kRejected;
   }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <random>
@@ -20,6 +21,7 @@ struct ReplayConfig {
   double alpha = 0.3;              // P(i) = p_i^alpha / sum_k p_k^alpha
   double initial_priority = 1.0;   // max priority before any update
   double min_priority = 1e-8;      // a zero priority is stored as this (never unsampleable)
+  double max_priority = std::numeric_limits<double>::infinity();  // updates above it are refused (rejected_priorities)
   int64_t rebuild_every = 1'000'000;  // tree writes between Rebuild()s (drift)
 
   void Validate() const;  // throws StartupError naming the field
@@ -36,7 +38,7 @@ struct ReplayCounters {
   int64_t sampled = 0;               // items
   int64_t priority_updates = 0;      // applied
   int64_t stale_updates = 0;         // for overwritten or unknown slots: ignored
-  int64_t rejected_priorities = 0;   // NaN, infinite or negative: ignored
+  int64_t rejected_priorities = 0;   // NaN, infinite, negative or over max_priority: ignored
 };
 
 // Prioritized replay with a permanent demonstration region and a FIFO agent

@@ -28,6 +28,13 @@ void ReplayServiceConfig::Validate() const {
   RequireSeconds("snapshot_every_s", snapshot_every_s);
   RequireSeconds("stats_every_s", stats_every_s);
   if (!data_dir.empty()) RequireWritableDirectory("data_dir", data_dir);
+  if (!(max_abs_obs > 0.0 && max_abs_obs <= 1e30)) throw StartupError("max_abs_obs: use (0, 1e30]");
+  if (!(max_abs_reward > 0.0 && max_abs_reward <= 1e30)) throw StartupError("max_abs_reward: use (0, 1e30]");
+  if (!(max_priority > 0.0 && max_priority <= 1e30)) throw StartupError("max_priority: use (0, 1e30]");
+  if (max_pending_requests < 1 || max_pending_requests > 4096) throw StartupError("max_pending_requests: use [1, 4096]");
+  if (max_pending_requests_per_learner < 1 || max_pending_requests_per_learner > max_pending_requests) {
+    throw StartupError("max_pending_requests_per_learner: use [1, max_pending_requests]");
+  }
   rate_limiter.Validate();
 }
 
@@ -48,6 +55,12 @@ void RegisterReplayServiceConfig(ConfigRegistry& r, ReplayServiceConfig& c) {
   r.Add("data_dir", &c.data_dir, "persistence directory: transitions.lcmlog + priorities.snapshot (empty: none)");
   r.Add("snapshot_every_s", &c.snapshot_every_s, "seconds between priority snapshots");
   r.Add("stats_every_s", &c.stats_every_s, "seconds between REPLAY_STATS messages");
+  r.Add("max_abs_obs", &c.max_abs_obs, "batches with an observation component beyond +-this are refused");
+  r.Add("max_abs_reward", &c.max_abs_reward, "batches with a reward or n-step return beyond +-this are refused");
+  r.Add("max_priority", &c.max_priority, "priority updates above this are refused");
+  r.Add("max_pending_requests_per_learner", &c.max_pending_requests_per_learner,
+        "sample requests queued per learner id; more are refused");
+  r.Add("max_pending_requests", &c.max_pending_requests, "sample requests queued in all; more are refused");
 }
 
 ReplayService::ReplayService(bus::Bus& bus, ReplayServiceConfig config)
@@ -105,6 +118,7 @@ void ReplayService::LoadDemos() {
   rc.capacity = config_.capacity;
   rc.demo_capacity = std::max<int64_t>(1, demo_steps);
   rc.alpha = config_.alpha;
+  rc.max_priority = config_.max_priority;
   rc.Validate();
   config_.obs_dim = obs_dim;
   config_.act_dim = act_dim;
@@ -159,6 +173,7 @@ Status ReplayService::Convert(const ddpgfd_msgs::transition_batch_t& batch, std:
     const Transition& t = (*out)[i];
     const std::string at = "transition " + std::to_string(i) + ": ";
     if (t.is_demo) return Status::Invalid(at + "an actor may not add demonstrations");
+    if (Status s = WithinBounds(t); !s.ok()) return s.WithContext(at);
     // A target built with another n or gamma than the learner's is silently wrong.
     if (t.n_step != config_.n_step || std::abs(static_cast<double>(t.gamma) - config_.gamma) > 1e-6) {
       return Status::Error(Status::Code::kMismatch,
@@ -166,6 +181,21 @@ Status ReplayService::Convert(const ddpgfd_msgs::transition_batch_t& batch, std:
                                " where this server trains with n " + std::to_string(config_.n_step) + ", gamma " +
                                std::to_string(config_.gamma));
     }
+  }
+  return Status::Ok();
+}
+
+Status ReplayService::WithinBounds(const Transition& t) const {
+  const auto beyond = [](const std::vector<float>& v, double bound) {
+    return std::any_of(v.begin(), v.end(), [bound](float x) { return std::abs(static_cast<double>(x)) > bound; });
+  };
+  if (beyond(t.s, config_.max_abs_obs) || beyond(t.s_next, config_.max_abs_obs) || beyond(t.s_n, config_.max_abs_obs)) {
+    return Status::Invalid("an observation beyond max_abs_obs");
+  }
+  if (beyond(t.a, 1.0 + 1e-6)) return Status::Invalid("an action outside [-1, 1]");
+  if (std::abs(static_cast<double>(t.r)) > config_.max_abs_reward ||
+      std::abs(static_cast<double>(t.n_step_return)) > config_.max_abs_reward * t.n) {
+    return Status::Invalid("a reward beyond max_abs_reward");
   }
   return Status::Ok();
 }
@@ -194,8 +224,19 @@ void ReplayService::OnRequest(const ddpgfd_msgs::sample_request_t& request) {
     MutexLock lock(mutex_);
     // A learner resends what is in flight when it has heard nothing for a
     // while (this server may be new); a copy still queued here is ignored.
+    int32_t from_this_learner = 0;
     for (const auto& r : pending_requests_) {
       if (r.request_id == request.request_id && r.learner_id == request.learner_id) return;
+      from_this_learner += r.learner_id == request.learner_id ? 1 : 0;
+    }
+    if (from_this_learner >= config_.max_pending_requests_per_learner ||
+        pending_requests_.size() >= static_cast<size_t>(config_.max_pending_requests)) {
+      const int64_t n = ++counters_.refused_requests;
+      if ((n & (n - 1)) == 0) {
+        spdlog::warn("sample request refused ({} so far): {} queued from learner {}, {} in all (a flood?)", n,
+                     from_this_learner, request.learner_id, pending_requests_.size());
+      }
+      return;
     }
     pending_requests_.push_back(request);
   }

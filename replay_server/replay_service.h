@@ -40,6 +40,16 @@ struct ReplayServiceConfig {
   std::string data_dir;
   double snapshot_every_s = 10.0;
   double stats_every_s = 1.0;
+  // Bounds on what others send (checked whoever sent it: the training bus is
+  // not authenticated): batches with values beyond them, and priorities above
+  // max_priority, are refused and counted. Actions are the policy's, in [-1, 1].
+  double max_abs_obs = 1e6;
+  double max_abs_reward = 1e4;
+  double max_priority = 1e6;
+  // Sample requests queued per learner id, and in all: more are refused and
+  // counted (a flood would otherwise starve the learner and grow memory).
+  int32_t max_pending_requests_per_learner = 8;
+  int32_t max_pending_requests = 64;
 
   void Validate() const;  // throws StartupError naming the field
 };
@@ -61,6 +71,7 @@ struct ReplayServiceCounters {
   int64_t rejected_batches = 0;      // failed validation (sizes, non-finite values, n / gamma)
   int64_t mismatched_batches = 0;    // of those: built with another n or gamma than this server's
   int64_t bad_requests = 0;
+  int64_t refused_requests = 0;      // over max_pending_requests(_per_learner): dropped, never answered
   int64_t responses = 0;
   int64_t priority_updates = 0;
   int64_t log_failures = 0;          // appends the transition log refused (disk full): not stored, not acknowledged
@@ -107,6 +118,7 @@ class ReplayService {
   // Validates and converts (sizes, finiteness, this server's n and gamma, no
   // demonstrations from actors).
   Status Convert(const ddpgfd_msgs::transition_batch_t& batch, std::vector<Transition>* out) const;
+  Status WithinBounds(const Transition& t) const;  // max_abs_obs, actions in [-1, 1], max_abs_reward
   // The acknowledgement of everything stored from a stream; published
   // outside the lock.
   ddpgfd_msgs::transition_ack_t MakeAck(const StreamKey& stream) REQUIRES(mutex_);

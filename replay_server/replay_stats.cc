@@ -24,6 +24,7 @@ ddpgfd_msgs::replay_stats_t ReplayService::MakeStats() {
   s.priority_updates_total = rc.priority_updates;
   s.stale_updates_total = rc.stale_updates;
   s.rejected_priorities_total = rc.rejected_priorities;
+  s.refused_requests_total = counters_.refused_requests;
   int64_t dropped = counters_.rejected_batches + counters_.bad_requests;
   for (const char* channel : {"TRANSITIONS", "SAMPLE_REQUEST", "PRIORITY_UPDATE"}) {
     dropped += bus_.Stats(channel).decode_errors();

@@ -3,11 +3,11 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/prctl.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <stdexcept>
 #include <thread>
 
@@ -25,6 +25,12 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
     out_fd = open(output_file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (out_fd < 0) throw std::runtime_error("cannot open " + output_file);
   }
+  // Built before fork: the child of a multi-threaded parent must not
+  // allocate (another thread may have held malloc's lock at the fork).
+  std::vector<char*> args;
+  args.reserve(argv.size() + 1);
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
   if (pid_ == 0) {
@@ -39,9 +45,6 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
     }
     close(fds[0]);
     close(fds[1]);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
     execv(args[0], args.data());
     _exit(127);
   }
@@ -104,6 +107,9 @@ std::optional<int> ChildProcess::Wait(int64_t timeout_ms) {
   }
 }
 
-void ChildProcess::Signal(int signal_number) { kill(pid_, signal_number); }
+void ChildProcess::Signal(int signal_number) {
+  if (exit_status_) return;  // reaped: the pid may be another process's by now
+  kill(pid_, signal_number);
+}
 
 }  // namespace ddpgfd

@@ -1,15 +1,22 @@
 // ActorService's stream to the replay server, in-process (no server runs):
 // a never-wait actor keeps acting while nothing acknowledges, holds its
 // unacknowledged batches within max_unacked_mb, drops the oldest beyond it,
-// counts them, and tells the server where its stream now starts.
+// counts them, and tells the server where its stream now starts; forged
+// acknowledgements and weights versions (the training bus is not
+// authenticated) are refused and counted.
 #include "actor/actor_service.h"
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <set>
 #include <vector>
 
 #include "common/bus/bus.h"
 #include "common/mutex.h"
+#include "core/observation_normalizer.h"
+#include "msgs/policy_weights.h"
+#include "nn/mlp.h"
 
 namespace ddpgfd {
 namespace {
@@ -50,13 +57,99 @@ TEST(ActorService, ANeverWaitActorHoldsWhatIsUnacknowledgedWithinItsBudgetAndCou
   EXPECT_EQ(actor.dropped_batches(), 6 - held);
   int64_t stream = seen.front().stream_id;
   EXPECT_GT(stream, 0);
+  std::set<int64_t> sent;
   for (const auto& b : seen) {
     EXPECT_EQ(b.stream_id, stream);
     EXPECT_EQ(b.actor_id, 3);
     EXPECT_TRUE(b.never_wait);
-    EXPECT_EQ(b.first_unacked_seq, std::max<int64_t>(0, b.seq + 1 - held)) << "seq " << b.seq;  // first sends only
-    if (b.seq == 5) break;
+    // A batch's first send (a slow host may resend older ones in between,
+    // naming the oldest held at that later time).
+    if (!sent.insert(b.seq).second) continue;
+    EXPECT_EQ(b.first_unacked_seq, std::max<int64_t>(0, b.seq + 1 - held)) << "seq " << b.seq;
   }
+  EXPECT_EQ(sent.size(), 6u);
+}
+
+TEST(ActorService, AnAckBeyondWhatWasSentIsRefusedAndForgetsNothing) {
+  bus::BusConfig bc;
+  bc.transport = bus::TransportKind::kInProcess;
+  bus::Bus bus(bc);
+  auto acks = bus.MakePublisher(bus::kTransitionAck);
+  Mutex mutex;
+  std::vector<ddpgfd_msgs::transition_batch_t> seen;
+  // At the first batch: a forged ack through seq 2^62 (the stream id is in
+  // every batch on the bus), then the server's real ack of seq 0.
+  auto sub = bus.Subscribe<ddpgfd_msgs::transition_batch_t>(bus::kTransitions, [&](const ddpgfd_msgs::transition_batch_t& b) {
+    bool first;
+    {
+      MutexLock lock(mutex);
+      seen.push_back(b);
+      first = seen.size() == 1;
+    }
+    if (!first) return;
+    ddpgfd_msgs::transition_ack_t ack{};
+    ack.actor_id = b.actor_id;
+    ack.stream_id = b.stream_id;
+    ack.server_id = 77;
+    ack.acked_seq = int64_t{1} << 62;
+    ASSERT_TRUE(acks.Publish(ack).ok());
+    ack.acked_seq = 0;
+    ASSERT_TRUE(acks.Publish(ack).ok());
+  });
+  actor::ActorServiceConfig c;
+  c.actor_id = 4;
+  c.task = "peg";
+  c.never_wait = true;
+  c.initial_weights = true;
+  c.max_episodes = 3;
+  c.resend_after_s = 0.3;  // at the stop it waits this long for acks
+  actor::ActorService actor(bus, c);
+  actor.Run();
+  EXPECT_EQ(actor.refused_messages(), 1);
+  EXPECT_EQ(actor.dropped_batches(), 0);
+  MutexLock lock(mutex);
+  std::map<int64_t, int64_t> sends, bytes;  // per seq
+  for (const auto& b : seen) {
+    ++sends[b.seq];
+    bytes[b.seq] = b.getEncodedSize();
+  }
+  ASSERT_EQ(sends.size(), 3u);
+  // Seqs 1 and 2 are still held for the server (the forged ack would have
+  // made the actor forget them); seq 0 was really acknowledged.
+  EXPECT_EQ(actor.unacked_bytes(), bytes[1] + bytes[2]);
+}
+
+// Weights of the slot task's actor shape (2 -> 64 -> 64 -> 2), tagged `version`.
+ddpgfd_msgs::policy_weights_t SlotWeights(int64_t version) {
+  nn::MlpSpec spec;
+  spec.sizes = {2, 64, 64, 2};
+  spec.output = nn::Activation::kTanh;
+  return msgs::ToWeightsMessage(nn::Mlp(spec, 5), core::ObservationNormalizer::Identity(2), version, 0);
+}
+
+TEST(ActorService, AWeightsVersionPastTheWindowIsRefusedAndTheLearnersNextOneIsTaken) {
+  bus::BusConfig bc;
+  bc.transport = bus::TransportKind::kInProcess;
+  bus::Bus bus(bc);
+  auto weights = bus.MakePublisher(bus::kPolicyWeights);
+  actor::ActorServiceConfig c;
+  c.task = "slot";
+  c.initial_weights = true;
+  c.max_version_jump = 1000;
+  actor::ActorService actor(bus, c);
+  EXPECT_EQ(actor.policy_version(), -1);  // initial weights
+  ASSERT_TRUE(weights.Publish(SlotWeights(40)).ok());
+  EXPECT_EQ(actor.policy_version(), 40);  // the first: from any version (a resumed learner's)
+  ASSERT_TRUE(weights.Publish(SlotWeights(int64_t{1} << 62)).ok());
+  EXPECT_EQ(actor.policy_version(), 40);
+  ASSERT_TRUE(weights.Publish(SlotWeights(1041)).ok());  // 1001 past 40
+  EXPECT_EQ(actor.policy_version(), 40);
+  EXPECT_EQ(actor.refused_messages(), 2);
+  ASSERT_TRUE(weights.Publish(SlotWeights(1040)).ok());  // exactly the window: a restarted learner's jump
+  EXPECT_EQ(actor.policy_version(), 1040);
+  ASSERT_TRUE(weights.Publish(SlotWeights(1041)).ok());
+  EXPECT_EQ(actor.policy_version(), 1041);
+  EXPECT_EQ(actor.refused_messages(), 2);
 }
 
 }  // namespace

@@ -46,6 +46,17 @@ expect_exit2 "learner, a huge layer" "hidden" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --hidden 100000 100000
 expect_exit2 "learner, stats every 1e300 s" "stats_every_s" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --stats_every_s 1e300
+mkdir -p "$tmp/ckpt-max"
+echo 9223372036854775807 > "$tmp/ckpt-max/versions"
+expect_exit2 "learner, versions file at INT64_MAX" "is outside" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --checkpoint_dir "$tmp/ckpt-max"
+expect_exit2 "replay, a zero priority bound" "max_priority" \
+  "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --max_priority 0
+expect_exit2 "replay, per-learner queue over the whole" "max_pending_requests_per_learner" \
+  "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --max_pending_requests 4 \
+  --max_pending_requests_per_learner 5
+expect_exit2 "actor, a zero version window" "max_version_jump" \
+  "$build/actor/ddpgfd-actor" "${inproc[@]}" --task slot --max_version_jump 0
 expect_exit2 "replay, data_dir is a file" "data_dir" \
   "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --data_dir "$tmp/a-file"
 expect_exit2 "replay, capacity 1e10" "capacity" \

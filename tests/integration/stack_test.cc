@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -81,7 +82,7 @@ class Stack : public ::testing::Test {
   }
   ChildProcess& StartActor(int id, const Args& extra = {}) {
     Args a{kBin + "/actor/ddpgfd-actor", "--task", "slot", "--actor_id", std::to_string(id), "--seed",
-           std::to_string(id + 1)};
+           std::to_string(id + 1), "--summary_out", Path("actor-" + std::to_string(id) + ".json")};
     a.insert(a.end(), extra.begin(), extra.end());
     return Start("actor-" + std::to_string(id), a);
   }
@@ -115,16 +116,12 @@ std::map<int32_t, std::map<int64_t, int>> LoggedBatches(const std::string& path,
   return out;
 }
 
-// "stopped after X env steps, N batches" from an actor's log.
-std::pair<int64_t, int64_t> ActorTotals(const std::string& log) {
-  const std::string text = Slurp(log);
-  const auto at = text.rfind("stopped after ");
-  if (at == std::string::npos) return {-1, -1};
-  std::istringstream in(text.substr(at + 14));
-  int64_t steps = -1, batches = -1;
-  std::string word;
-  in >> steps >> word >> word >> batches;
-  return {steps, batches};
+// (env steps, batches) from an actor's --summary_out file; -1s when it wrote none.
+std::pair<int64_t, int64_t> ActorTotals(const std::string& summary) {
+  std::ifstream in(summary);
+  const auto j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("env_steps") || !j.contains("batches")) return {-1, -1};
+  return {j["env_steps"].get<int64_t>(), j["batches"].get<int64_t>()};
 }
 
 TEST(StackLaunch, TwoActorsLearnSlot) {
@@ -132,12 +129,44 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
   fs::remove_all(out);
   ChildProcess train({kBin + "/tools/ddpgfd", "train", "--distributed", "--task", "slot", "--actors", "2",
                       "--env-steps", "3000", "--eval-every", "500", "--log-level", "warn", "--out", out.string()});
-  ASSERT_EQ(train.Wait(400000), 0) << Slurp((out / "logs/learner.log").string());
+  // Meanwhile, a stranger on the training bus claims the run is done (issue
+  // 13: bit-flipped ACTOR_STATS once ended a run after 515 env steps and put
+  // 4.1e18 into summary.json): the length and the summary come from the
+  // launcher's own children, so this changes neither.
+  std::atomic<bool> training{true};
+  std::thread forger([&] {
+    bus::Bus bus{bus::BusConfig{}};
+    auto actor_stats = bus.MakePublisher(bus::kActorStats);
+    auto learner_stats = bus.MakePublisher(bus::kLearnerStats);
+    for (int64_t seq = 0; training; ++seq) {
+      for (int32_t id : {0, 1, 7}) {
+        ddpgfd_msgs::actor_stats_t s{};
+        s.seq = seq;
+        s.actor_id = id;
+        s.env_steps_total = int64_t{4'100'000'000'000'000'000};
+        actor_stats.PublishBestEffort(s);
+      }
+      ddpgfd_msgs::learner_stats_t l{};
+      l.seq = seq;
+      l.learner_step = int64_t{9'200'000'000'000'000'000};
+      learner_stats.PublishBestEffort(l);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  const auto status = train.Wait(400000);
+  training = false;
+  forger.join();
+  ASSERT_EQ(status, 0) << Slurp((out / "logs/learner.log").string());
   std::ifstream in(out / "summary.json");
   const auto summary = nlohmann::json::parse(in);
   EXPECT_GE(summary["final_eval_success"].get<double>(), 0.9);
+  // Each actor stops at the first episode end after its 1500 steps; a slot
+  // episode is at most 30 steps.
   EXPECT_GE(summary["env_steps"].get<int64_t>(), 3000);
+  EXPECT_LE(summary["env_steps"].get<int64_t>(), 3000 + 2 * 29);
+  // About 20 updates per step, plus 500 of pre-training.
   EXPECT_GT(summary["updates"].get<int64_t>(), 20000);
+  EXPECT_LT(summary["updates"].get<int64_t>(), 100000);
   EXPECT_EQ(summary["distributed"]["actors"].get<int>(), 2);
   // The stack stayed on this host: loopback-only DDS on a domain of its own, never 0.
   const int domain = summary["distributed"]["dds_domain"].get<int>();
@@ -202,7 +231,7 @@ TEST_F(Stack, ReplayKilledAndRestartedLosesNothing) {
   const auto logged = LoggedBatches(Path("replay/transitions.lcmlog"), &duplicates);
   EXPECT_EQ(duplicates, 0);
   for (int id : {0, 1}) {
-    const auto [steps, batches] = ActorTotals(Path("actor-" + std::to_string(id) + ".log"));
+    const auto [steps, batches] = ActorTotals(Path("actor-" + std::to_string(id) + ".json"));
     ASSERT_GT(batches, 0) << "actor " << id;
     const auto& seqs = logged.count(id) ? logged.at(id) : std::map<int64_t, int>{};
     EXPECT_EQ(static_cast<int64_t>(seqs.size()), batches) << "actor " << id;
@@ -223,7 +252,8 @@ TEST_F(Stack, NeverWaitActorStartedWhileTheServerIsDownLosesNothing) {
   testing::Inbox<ddpgfd_msgs::actor_stats_t> stats;
   auto sub = bus.Subscribe(bus::kActorStats, stats.Handler());
   auto& actor = Start("actor-0", {kBin + "/actor/ddpgfd-actor", "--task", "peg", "--actor_id", "0", "--never_wait",
-                                  "true", "--initial_weights", "true", "--max_env_steps", "4000", "--resend_after_s", "10"});
+                                  "true", "--initial_weights", "true", "--max_env_steps", "4000", "--resend_after_s", "10",
+                                  "--summary_out", Path("actor-0.json")});
   // Batches go out, nothing acknowledges them.
   const int64_t end = MonotonicNs() + 60'000'000'000;
   while (MonotonicNs() < end) {
@@ -240,7 +270,7 @@ TEST_F(Stack, NeverWaitActorStartedWhileTheServerIsDownLosesNothing) {
   int duplicates = 0;
   const auto logged = LoggedBatches(Path("replay/transitions.lcmlog"), &duplicates);
   EXPECT_EQ(duplicates, 0);
-  const auto [steps, batches] = ActorTotals(Path("actor-0.log"));
+  const auto [steps, batches] = ActorTotals(Path("actor-0.json"));
   EXPECT_GE(steps, 4000);  // checked between episodes
   ASSERT_GT(batches, 0);
   const auto& seqs = logged.count(0) ? logged.at(0) : std::map<int64_t, int>{};

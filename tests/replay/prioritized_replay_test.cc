@@ -180,6 +180,21 @@ TEST(PrioritizedReplay, StaleAndInvalidUpdatesAreIgnoredAndCounted) {
   EXPECT_DOUBLE_EQ(replay.max_priority(), 3.0);
 }
 
+TEST(PrioritizedReplay, PrioritiesAboveTheBoundAreRefused) {
+  ReplayConfig config = Config(4, 0, 1.0);
+  config.max_priority = 100.0;
+  PrioritizedReplay replay(config);
+  const ReplayKey a = replay.Add(Make(1)), b = replay.Add(Make(2));
+  // A forged 1e30 would take every sample (P = 1e30 / (1e30 + 1)) and become
+  // the priority of every new item.
+  EXPECT_EQ(replay.UpdatePriority(a, 1e30), PrioritizedReplay::UpdateResult::kRejected);
+  EXPECT_EQ(replay.UpdatePriority(a, 100.5), PrioritizedReplay::UpdateResult::kRejected);
+  EXPECT_EQ(replay.UpdatePriority(b, 100.0), PrioritizedReplay::UpdateResult::kApplied);  // the bound itself
+  EXPECT_EQ(replay.counters().rejected_priorities, 2);
+  EXPECT_DOUBLE_EQ(replay.max_priority(), 100.0);
+  EXPECT_DOUBLE_EQ(replay.Probability(a.slot), 1.0 / 101.0);  // a kept its initial priority 1
+}
+
 TEST(PrioritizedReplay, NewItemsEnterAtTheMaxPriority) {
   PrioritizedReplay replay(Config(8, 0, 1.0));
   replay.UpdatePriority(replay.Add(Make(0)), 5.0);

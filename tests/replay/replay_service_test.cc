@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <functional>
 #include <thread>
 #include <vector>
 
@@ -82,6 +83,57 @@ TEST(ReplayService, RefusesAndCountsBatchesBuiltWithAnotherNOrGamma) {
 // The tester's loss: a never-wait actor started while the server was away,
 // whose batch 2 reached the server first; starting the stream there and
 // acknowledging it cumulatively made the actor forget batches 0 and 1.
+TEST(ReplayService, RefusesAndCountsBatchesWithValuesBeyondItsBounds) {
+  bus::Bus bus(InProcess());
+  replay::ReplayServiceConfig config = ServerConfig();
+  config.max_abs_obs = 1000;
+  config.max_abs_reward = 100;
+  replay::ReplayService server(bus, config);
+  auto pub = bus.MakePublisher(bus::kTransitions);
+  auto send = [&](int64_t seq, const std::function<void(ddpgfd_msgs::transition_t&)>& damage) {
+    auto batch = Batch(0, seq);
+    damage(batch.transitions[5]);
+    ASSERT_TRUE(pub.Publish(batch).ok());
+  };
+  send(0, [](auto&) {});                                 // stored
+  send(1, [](auto& t) { t.a[1] = 1.5f; });               // an action the policy cannot give
+  send(2, [](auto& t) { t.s_next[0] = -2000; });         // an observation beyond 1000
+  send(3, [](auto& t) { t.r = 101; });                   // a reward beyond 100
+  send(4, [](auto& t) { t.a[0] = -1.0f; t.r = -100; });  // at the bounds: stored
+  ASSERT_TRUE(Eventually([&] { return server.next_seqs()[{7, 0}] == 5; }));
+  const auto c = server.counters();
+  EXPECT_EQ(c.batches_stored, 2);
+  EXPECT_EQ(c.rejected_batches, 3);
+  EXPECT_EQ(c.mismatched_batches, 0);
+  EXPECT_EQ(server.size(), 24);
+}
+
+TEST(ReplayService, SampleRequestsBeyondTheQueueLimitsAreRefusedAndCounted) {
+  bus::Bus bus(InProcess());
+  replay::ReplayServiceConfig config = ServerConfig();
+  config.rate_limiter.replay_ratio = 1;
+  config.rate_limiter.min_size = 1'000'000;  // never reached: the first request waits at the head of the queue
+  config.max_pending_requests_per_learner = 8;
+  config.max_pending_requests = 10;
+  replay::ReplayService server(bus, config);
+  auto pub = bus.MakePublisher(bus::kSampleRequest);
+  auto request = [&](int32_t learner, int64_t id) {
+    ddpgfd_msgs::sample_request_t r{};
+    r.learner_id = learner;
+    r.request_id = id;
+    r.batch_size = 64;
+    r.num_batches = 1;
+    r.beta = 1;
+    ASSERT_TRUE(pub.Publish(r).ok());
+  };
+  for (int64_t id = 0; id < 20; ++id) request(1, id);  // 8 queued, 12 refused
+  EXPECT_EQ(server.counters().refused_requests, 12);
+  for (int64_t id = 0; id < 5; ++id) request(2, id);  // 2 more fit the 10 in all
+  EXPECT_EQ(server.counters().refused_requests, 15);
+  request(1, 3);  // a resend of one still queued: ignored, not refused
+  EXPECT_EQ(server.counters().refused_requests, 15);
+}
+
 TEST(ReplayService, AStreamStartsAtSeqZeroWhicheverBatchArrivesFirst) {
   bus::Bus bus(InProcess());
   replay::ReplayService server(bus, ServerConfig());

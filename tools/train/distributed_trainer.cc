@@ -4,6 +4,7 @@
 #include <cstring>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -31,6 +32,8 @@
 #include "msgs/robot_bus_watch.h"
 #include "tools/robot/operator_clear.h"
 #include <fstream>
+
+#include <nlohmann/json.hpp>
 
 namespace ddpgfd::train {
 
@@ -90,6 +93,18 @@ struct StackView {
 };
 
 bool IsRobotActor(int32_t id) { return id >= RobotOptions::kFirstActorId && id < 1000; }
+
+std::string ActorSummaryPath(const std::string& out, int id) { return out + "/logs/actor-" + std::to_string(id) + ".json"; }
+
+// A number from a JSON file a child wrote; throws StartupError naming the file.
+int64_t ReadCount(const std::string& path, const char* key) {
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number_integer()) {
+    throw StartupError("--distributed: " + path + " holds no '" + key + "' (did the process finish?)");
+  }
+  return j[key].get<int64_t>();
+}
 
 // deploy/config/safety-contact.toml of the source tree the binaries were built from.
 std::string FindSafetyConfig(const std::string& bin_dir) {
@@ -172,15 +187,25 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     argv.insert(argv.end(), bus_args.begin(), bus_args.end());
     return argv;
   };
+  // A training sim actor's part of env_steps (rounded up: together they do at least env_steps).
+  const int64_t share = (c.env_steps + std::max(1, options.actors) - 1) / std::max(1, options.actors);
   // The stack's view, over the same buses the processes use.
   bus::Bus bus(bus_config);
   StackView view;
   std::vector<bus::Subscription> subs;
   subs.push_back(bus.Subscribe<ddpgfd_msgs::actor_stats_t>(bus::kActorStats, [&](const ddpgfd_msgs::actor_stats_t& s) {
     if (s.is_eval) return;
+    // For the progress line and the curve's x only: from the ids this run
+    // started, and no further than a sim actor's share.
+    const bool robot = IsRobotActor(s.actor_id);
+    if (robot ? s.actor_id >= RobotOptions::kFirstActorId + (ro.enabled ? ro.actors : 0)
+              : s.actor_id < 0 || s.actor_id >= options.actors) {
+      return;
+    }
+    const int64_t reported = robot || ro.enabled ? s.env_steps_total : std::clamp<int64_t>(s.env_steps_total, 0, share);
     std::lock_guard lock(view.mutex);
-    auto& steps = IsRobotActor(s.actor_id) ? view.robot_steps : view.actor_steps;
-    steps[s.actor_id] = std::max(steps[s.actor_id], s.env_steps_total);
+    auto& steps = robot ? view.robot_steps : view.actor_steps;
+    steps[s.actor_id] = std::max(steps[s.actor_id], reported);
   }));
   subs.push_back(bus.Subscribe<ddpgfd_msgs::learner_stats_t>(bus::kLearnerStats, [&](const ddpgfd_msgs::learner_stats_t& s) {
     std::lock_guard lock(view.mutex);
@@ -251,6 +276,13 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                "--seed", std::to_string(c.seed), "--noise", Str(c.noise), "--n_step", n_step,
                                "--gamma", gamma};
     if (eval) a.insert(a.end(), {"--eval", "true"});
+    // Training sim actors stop on their own at their share of the budget and
+    // say what they did in a file: the run's length and its summary come
+    // from the launcher's own children, not from telemetry anyone on the bus
+    // can send (a forged ACTOR_STATS once ended a run after 515 steps).
+    if (!eval && !ro.enabled && !IsRobotActor(id)) {
+      a.insert(a.end(), {"--max_env_steps", std::to_string(share), "--summary_out", ActorSummaryPath(c.out, id)});
+    }
     return a;
   };
   const std::string logs = c.out + "/logs/";
@@ -344,6 +376,22 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                   std::string(" exited with status ") + std::to_string(*status);
       }
     }
+    // The actors too: a training sim actor that exits 0 has done its share; any
+    // other exit (a crash, kill -9) ends the run with a non-zero status and
+    // says so, rather than waiting for steps that will never come.
+    size_t sim_done = 0;
+    for (size_t i = 0; i < actors.size() + robot_actors.size() && failure.empty() && !g_interrupted; ++i) {
+      const bool robot = i >= actors.size();
+      ChildProcess& a = robot ? *robot_actors[i - actors.size()] : *actors[i];
+      const auto status = a.Wait(0);
+      if (!status) continue;
+      if (!robot && !ro.enabled && *status == 0) {
+        ++sim_done;
+        continue;
+      }
+      failure = (robot ? "robot actor " + std::to_string(i - actors.size()) : "actor " + std::to_string(i)) +
+                " exited with status " + std::to_string(*status);
+    }
     if (!failure.empty()) break;
     std::string gate_text;
     if (ro.enabled) {
@@ -397,7 +445,8 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
       point(next_point);
       next_point += c.eval_every;
     }
-    if (steps >= c.env_steps) break;
+    if (!ro.enabled && sim_done == actors.size()) break;  // every actor has done its share
+    if (ro.enabled && steps >= c.env_steps) break;
     if (ro.enabled && ro.minutes > 0 &&
         std::chrono::steady_clock::now() - start > std::chrono::duration<double>(60.0 * ro.minutes)) {
       break;
@@ -434,10 +483,21 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   result.final_eval =
       Evaluate(c, act, *eval_env, c.final_eval_episodes, FinalEvaluationSeed(c.seed), &result.success_mean_steps);
   result.final_eval.env_step = c.env_steps;
+  // The last curve points (the actors finished between two seconds).
+  while (!ro.enabled && next_point <= c.env_steps) {
+    point(next_point);
+    next_point += c.eval_every;
+  }
   {
     std::lock_guard lock(view.mutex);
     result.env_steps = view.EnvSteps();
     result.updates = view.learner_step;
+    if (!ro.enabled) {
+      // From the children's own files, never from telemetry.
+      result.env_steps = 0;
+      for (int i = 0; i < options.actors; ++i) result.env_steps += ReadCount(ActorSummaryPath(c.out, i), "env_steps");
+      result.updates = ReadCount(c.out + "/checkpoints/latest.json", "updates");
+    }
   }
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   nlohmann::json extra = {{"distributed",
