@@ -25,8 +25,8 @@ int main(int argc, char** argv) {
     WaitForTerminationSignal();
     for (const auto& name : mirror.channels()) {
       const auto s = mirror.Stats(name);
-      spdlog::info("{}: received {} forwarded {} skipped {} errors {}", name, s.received, s.forwarded, s.skipped,
-                   s.errors);
+      spdlog::info("{}: received {} forwarded {} skipped {} errors {} too large {}", name, s.received, s.forwarded,
+                   s.skipped, s.errors, s.too_large);
     }
   });
 }

@@ -20,6 +20,9 @@ void MirrorConfig::Validate(const ChannelTable& table) const {
   if (!(max_rate_hz > 0.0 && max_rate_hz <= 10000.0)) {
     throw StartupError("mirror.max_rate_hz: " + std::to_string(max_rate_hz) + " is not in (0, 10000]");
   }
+  if (max_message_bytes < 1 || max_message_bytes > (int64_t{1} << 30)) {
+    throw StartupError("mirror.max_message_bytes: " + std::to_string(max_message_bytes) + " is not in [1, 2^30]");
+  }
   for (const auto& name : channels) {
     const ChannelSpec* spec = table.Find(name);
     if (spec == nullptr) throw StartupError("mirror.channels: unknown channel '" + name + "'");
@@ -32,6 +35,7 @@ void MirrorConfig::Validate(const ChannelTable& table) const {
 void RegisterMirrorConfig(ConfigRegistry& registry, MirrorConfig& config) {
   registry.Add("mirror.channels", &config.channels, "DDS channels to republish on LCM (default: all)");
   registry.Add("mirror.max_rate_hz", &config.max_rate_hz, "most messages per second per channel");
+  registry.Add("mirror.max_message_bytes", &config.max_message_bytes, "larger messages are not republished (counted)");
 }
 
 Mirror::Mirror(Bus& bus, MirrorConfig config)
@@ -72,6 +76,10 @@ Mirror::~Mirror() {
 void Mirror::OnMessage(Lane& lane, std::span<const uint8_t> payload) {
   MutexLock lock(mutex_);
   lane.stats.received++;
+  if (static_cast<int64_t>(payload.size()) > config_.max_message_bytes) {
+    lane.stats.too_large++;
+    return;
+  }
   if (lane.pending) lane.stats.skipped++;
   const int64_t now = MonotonicNs();
   if (now - lane.last_sent_ns >= min_interval_ns_) {

@@ -20,6 +20,10 @@ struct MirrorConfig {
   // At most this many messages per second per channel reach LCM; in between,
   // only the newest is kept (and sent when its turn comes).
   double max_rate_hz = 10.0;
+  // Larger messages are not republished (counted too_large): a 65,536-item
+  // SAMPLE_RESPONSE is 8.5 MB, and at 10 Hz a flood of them once put 4.6 GB
+  // into an lcm-logger file in 6 minutes.
+  int64_t max_message_bytes = int64_t{1} << 20;
 
   void Validate(const ChannelTable& table) const;  // throws StartupError naming the field
 };
@@ -31,6 +35,7 @@ struct MirrorStats {
   int64_t forwarded = 0;  // republished on LCM
   int64_t skipped = 0;    // replaced by a newer one before their turn
   int64_t errors = 0;     // LCM publish failures
+  int64_t too_large = 0;  // over max_message_bytes: not republished
 };
 
 // Republishes chosen DDS channels onto the LCM training URL, under the same

@@ -62,6 +62,36 @@ TEST(Mirror, RepublishesDdsOnLcmAtABoundedRateAndKeepsTheNewest) {
   EXPECT_EQ(stats.errors, 0);
 }
 
+TEST(Mirror, MessagesOverTheSizeLimitAreNotRepublishedButCounted) {
+  Bus bus{BusConfig{}};
+  Bus lcm_view(testing::AllOnLcmConfig());
+  ASSERT_TRUE(testing::WaitUntilLive(lcm_view));
+  Inbox<ddpgfd_msgs::policy_weights_t> on_lcm;
+  auto lcm_subscription = lcm_view.Subscribe(kPolicyWeights, on_lcm.Handler());
+  MirrorConfig config;
+  config.channels = {"POLICY_WEIGHTS"};
+  config.max_message_bytes = 2000;  // 1000 floats are 4000 bytes and more; 10 are under 100
+  Mirror mirror(bus, config);
+  auto publisher = bus.MakePublisher(kPolicyWeights);
+  ASSERT_TRUE(publisher.WaitForSubscribers(1, 10000));
+  ASSERT_TRUE(publisher.Publish(Weights(1)).ok());  // too large
+  ddpgfd_msgs::policy_weights_t small{};
+  small.version = 2;
+  small.num_values = 10;
+  small.values.assign(10, 2.0f);
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));  // past the rate limit's interval
+  ASSERT_TRUE(publisher.Publish(small).ok());
+  ASSERT_TRUE(testing::Eventually([&] { return !on_lcm.Messages().empty(); }, 3000));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto received = on_lcm.Messages();
+  ASSERT_EQ(received.size(), 1u);
+  EXPECT_EQ(received.front().version, 2);
+  const MirrorStats stats = mirror.Stats("POLICY_WEIGHTS");
+  EXPECT_EQ(stats.received, 2);
+  EXPECT_EQ(stats.too_large, 1);
+  EXPECT_EQ(stats.forwarded, 1);
+}
+
 TEST(Mirror, DefaultsToEveryDdsChannelAndRejectsLcmOnes) {
   Bus bus{BusConfig{}};
   Mirror all(bus, MirrorConfig{});

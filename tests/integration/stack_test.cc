@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <csignal>
+#include <iterator>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -182,6 +185,63 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
                         "logs/replay.log", "logs/learner.log", "logs/actor-0.log", "logs/actor-1.log", "logs/evaluator.log"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
+  fs::remove_all(out);
+}
+
+// The pids of `parent`'s children running `program` (from /proc).
+std::vector<pid_t> ChildrenRunning(pid_t parent, const std::string& program) {
+  std::vector<pid_t> out;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string line;
+    std::getline(stat, line);
+    const auto close = line.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 2));
+    char state;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid != parent) continue;
+    const std::string comm = line.substr(line.find('(') + 1, close - line.find('(') - 1);
+    if (program.rfind(comm, 0) == 0) out.push_back(static_cast<pid_t>(std::stol(name)));
+  }
+  return out;
+}
+
+// Issue 13: with both training actors killed the launcher once sat at 545 of
+// 3000 env steps for 90 s and exited 0. A dead actor now ends the run.
+TEST(StackLaunch, AnActorKilledEndsTheRunWithAnErrorNamingIt) {
+  const fs::path out = fs::temp_directory_path() / ("ddpgfd-launch-kill-" + std::to_string(getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out);
+  ChildProcess train({kBin + "/tools/ddpgfd", "train", "--distributed", "--task", "slot", "--actors", "2",
+                      "--env-steps", "1000000", "--log-level", "warn", "--out", (out / "run").string()},
+                     (out / "train.log").string());
+  std::vector<pid_t> actors;
+  const int64_t end = MonotonicNs() + 60'000'000'000;
+  while (MonotonicNs() < end && actors.size() < 3) {  // two actors and the evaluator
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    actors = ChildrenRunning(train.pid(), "ddpgfd-actor");
+  }
+  ASSERT_EQ(actors.size(), 3u);
+  ASSERT_TRUE(WaitForText((out / "run/logs/actor-1.log").string(), "acting with weights", 60000));
+  // The training actor with id 1: its command line says so.
+  pid_t victim = -1;
+  for (pid_t p : actors) {
+    std::ifstream cmdline("/proc/" + std::to_string(p) + "/cmdline");
+    std::string args((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
+    std::replace(args.begin(), args.end(), '\0', ' ');
+    if (args.find("--actor_id 1 ") != std::string::npos && args.find("--eval") == std::string::npos) victim = p;
+  }
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  const auto status = train.Wait(60000);
+  ASSERT_TRUE(status.has_value()) << "the launcher went on without the actor";
+  EXPECT_EQ(*status, 2);
+  EXPECT_NE(Slurp((out / "train.log").string()).find("actor 1 exited with status 137"), std::string::npos)
+      << Slurp((out / "train.log").string());
   fs::remove_all(out);
 }
 
