@@ -22,6 +22,15 @@ include(DdpgfdHelpers)
 find_package(Threads REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 find_package(CycloneDDS REQUIRED)
+# Cyclone's DDS Security plugins (loaded by path at run time; Debian puts
+# them in a private directory of libddsc0debian).
+find_file(DDPGFD_DDS_SECURITY_AUTH libdds_security_auth.so
+          PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/lib
+          NO_DEFAULT_PATH)
+if(NOT DDPGFD_DDS_SECURITY_AUTH)
+  message(FATAL_ERROR "Cyclone DDS Security plugins not found (Debian: libddsc0debian ships libdds_security_auth.so)")
+endif()
+get_filename_component(DDPGFD_DDS_SECURITY_PLUGIN_DIR "${DDPGFD_DDS_SECURITY_AUTH}" DIRECTORY)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -89,7 +89,7 @@ ActorService::ActorService(bus::Bus& bus, ActorServiceConfig config)
     : bus_(bus),
       config_(Checked(std::move(config))),
       env_(MakeActorEnvironment(bus, config_)),
-      batch_pub_(bus.MakePublisher(bus::kTransitions)),
+      batch_pub_(config_.eval ? std::nullopt : std::optional(bus.MakePublisher(bus::kTransitions))),
       report_pub_(bus.MakePublisher(bus::kEpisodeReport)),
       stats_pub_(bus.MakePublisher(bus::kActorStats)) {
   if (!config_.policy_file.empty()) {
@@ -134,7 +134,7 @@ ActorService::~ActorService() {
 
 void ActorService::Publish(ddpgfd_msgs::transition_batch_t batch) {
   if (!config_.never_wait) {
-    if (Status s = batch_pub_.Publish(batch); !s.ok()) spdlog::warn("batch {}: {} (resent later)", batch.seq, s.message());
+    if (Status s = batch_pub_->Publish(batch); !s.ok()) spdlog::warn("batch {}: {} (resent later)", batch.seq, s.message());
     return;
   }
   // A robot actor hands batches to its sender thread: a reliable DDS write
@@ -155,7 +155,7 @@ void ActorService::SendLoop() {
     ddpgfd_msgs::transition_batch_t batch = std::move(outbox_.front());
     outbox_.pop_front();
     lock.Unlock();
-    if (Status s = batch_pub_.Publish(batch); !s.ok()) spdlog::warn("batch {}: {} (resent later)", batch.seq, s.message());
+    if (Status s = batch_pub_->Publish(batch); !s.ok()) spdlog::warn("batch {}: {} (resent later)", batch.seq, s.message());
     lock.Lock();
     if (sender_stop_) outbox_.clear();  // stopping: what is left stays unacknowledged
   }

@@ -4,9 +4,10 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
-#include <thread>
 #include <map>
 #include <memory>
+#include <optional>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -138,7 +139,8 @@ class ActorService {
   const int64_t stream_id_ = NewStreamId();
   int64_t next_seq_ = 0;
   int64_t transitions_sent_ = 0;
-  bus::Publisher<ddpgfd_msgs::transition_batch_t> batch_pub_;
+  // None for an evaluator: it inserts nothing (and its DDS Security role may not).
+  std::optional<bus::Publisher<ddpgfd_msgs::transition_batch_t>> batch_pub_;
   bus::Publisher<ddpgfd_msgs::episode_report_t> report_pub_;
   bus::Publisher<ddpgfd_msgs::actor_stats_t> stats_pub_;
   int64_t report_seq_ = 0, stats_seq_ = 0;

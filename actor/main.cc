@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
                          "out, the socket from SCENE_STATE; needs --robot.key_file), never waiting for the learner.",
                          [&] { return config.eval ? "evaluator" : "actor"; }};
   return RunService(argc, argv, spec, registry, [&] {
+    if (bus_config.dds_role.empty()) bus_config.dds_role = spec.role();  // its DDS Security certificate
     bus::Bus bus(bus_config);
     actor::ActorService service(bus, config);
     RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });

@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   return RunService(argc, argv, spec, registry, [&] {
     nn::InitComputeRuntime();
     nn::SetComputeThreads(threads);
+    if (bus_config.dds_role.empty()) bus_config.dds_role = spec.role();  // its DDS Security certificate
     bus::Bus bus(bus_config);
     if (obs_dim == 0 || act_dim == 0) {
       bool stopped = false;

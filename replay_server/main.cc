@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
                          "holds the replay ratio, persists what it holds.",
                          [] { return "replay"; }};
   return RunService(argc, argv, spec, registry, [&] {
+    if (bus_config.dds_role.empty()) bus_config.dds_role = spec.role();  // its DDS Security certificate
     bus::Bus bus(bus_config);
     replay::ReplayService service(bus, config);
     spdlog::info("serving: {} items ({} demonstrations)", service.size(), service.num_demos());

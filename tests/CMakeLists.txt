@@ -22,6 +22,11 @@ foreach(t lcm_two_process_test dds_reliable_test dds_transient_local_test)
   add_dependencies(${t} bus_peer)
 endforeach()
 
+# DDS Security: credentials, per-topic permissions, strangers refused (processes in a namespace).
+ddpgfd_add_test(dds_security_test SOURCES integration/dds_security_test.cc DEPS ddpgfd::bus ddpgfd::security_tools NETNS
+                TIMEOUT 300 LABELS integration)
+add_dependencies(dds_security_test bus_peer)
+
 # The distributed stack as processes: one ctest (and network namespace) per case.
 find_package(nlohmann_json REQUIRED)
 add_executable(stack_test integration/stack_test.cc)

@@ -1,8 +1,9 @@
 add_subdirectory(demos)
+add_subdirectory(security)
 add_subdirectory(train)
 add_subdirectory(robot)
 
-ddpgfd_add_executable(ddpgfd SOURCES ddpgfd_main.cc DEPS ddpgfd::train ddpgfd::robot_tools)
+ddpgfd_add_executable(ddpgfd SOURCES ddpgfd_main.cc DEPS ddpgfd::train ddpgfd::robot_tools ddpgfd::security_tools)
 ddpgfd_add_executable(ddpgfd-mirror SOURCES mirror_main.cc DEPS ddpgfd::bus)
 # `ddpgfd train --distributed` starts these.
 add_dependencies(ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor ddpgfd-mirror ddpgfd-driver ddpgfd-safety)

@@ -4,7 +4,8 @@
 // writes a task's observation normaliser for ddpgfd-learner; `ddpgfd safety
 // keys|clear` makes the robot bus's key file and clears a gate fault;
 // `ddpgfd robot-demo` drives the arm through the gate with the demonstrator;
-// `ddpgfd scene` publishes a real cell's socket pose and answers scene resets.
+// `ddpgfd scene` publishes a real cell's socket pose and answers scene resets;
+// `ddpgfd security init DIR` makes the training domain's DDS Security credentials.
 #include <spdlog/spdlog.h>
 
 #include <unistd.h>
@@ -25,6 +26,7 @@
 #include "tools/robot/robot_demos.h"
 #include "tools/robot/robot_jog.h"
 #include "tools/robot/scene_tool.h"
+#include "tools/security/dds_credentials.h"
 #include "tools/train/distributed_trainer.h"
 #include "tools/train/in_process_trainer.h"
 #include "tools/train/task_normalizer.h"
@@ -76,6 +78,9 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--dds-config", distributed.dds_config,
                         "--distributed: Cyclone DDS config for the stack, XML or file://PATH (default: this host only, "
                         "loopback)");
+  train_cmd->add_option("--dds-security", distributed.dds_security,
+                        "--distributed: DDS Security credentials directory (ddpgfd security init), or off "
+                        "(default: fresh credentials for this run only)");
   CLI::App* demos_cmd = app.add_subcommand(
       "demos", "record demonstrations into an LCM log: the scripted demonstrator in simulation (default), on the arm "
                "through the safety gate (--robot), or converted from a recorded robot log (--from-log)");
@@ -132,6 +137,16 @@ int main(int argc, char** argv) {
   clear_cmd->add_option("--key-file", clear.key_file, "robot-bus key file (operator and safety keys)")->required();
   clear_cmd->add_option("--operator-id", clear.operator_id, "this operator's source id")->capture_default_str();
   clear_cmd->add_option("--timeout-s", clear.timeout_s, "how long to wait for the gate")->capture_default_str()->check(CLI::PositiveNumber);
+  CLI::App* security_cmd = app.add_subcommand("security", "DDS Security for the training domain");
+  security_cmd->require_subcommand(1);
+  CLI::App* security_init_cmd = security_cmd->add_subcommand(
+      "init", "make a credentials directory: a CA, a certificate per role (replay, learner, actor, evaluator, mirror, "
+              "tools), signed governance and permissions");
+  std::string security_dir;
+  security::CredentialsOptions security_options;
+  security_init_cmd->add_option("DIR", security_dir, "the directory to create (must not exist or be empty)")->required();
+  security_init_cmd->add_option("--days", security_options.days, "validity of certificates and grants")
+      ->capture_default_str()->check(CLI::Range(1, 36500));
   CLI::App* demo_cmd = app.add_subcommand(
       "robot-demo", "drive the arm through the safety gate with the scripted demonstrator (AGENT_COMMAND at --rate-hz)");
   robot_tools::DemoOptions demo;
@@ -159,6 +174,15 @@ int main(int argc, char** argv) {
     return ExitCodeOf([&] {
       if (Status s = msgs::WriteNewKeyFile(keys_out); !s.ok()) throw StartupError(s.message());
       std::printf("wrote %s: keys for the roles driver, safety, actor, operator (mode 0600)\n", keys_out.c_str());
+      return 0;
+    });
+  }
+  if (security_init_cmd->parsed()) {
+    return ExitCodeOf([&] {
+      security::MakeDdsCredentials(security_dir, security_options);
+      std::printf("wrote %s: ca.pem, governance.p7s, permissions.p7s and ROLE/{cert,key}.pem for", security_dir.c_str());
+      for (const auto& role : bus::DdsRoles()) std::printf(" %s", std::string(role.role).c_str());
+      std::printf("; ca.key signs new certificates (keep it off the other hosts)\n");
       return 0;
     });
   }

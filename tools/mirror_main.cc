@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
                          "training URL at a bounded rate, for lcm-spy and lcm-logger.",
                          [] { return "mirror"; }};
   return RunService(argc, argv, spec, registry, [&] {
+    if (bus_config.dds_role.empty()) bus_config.dds_role = spec.role();  // its DDS Security certificate
     bus::Bus bus(bus_config);
     bus::Mirror mirror(bus, mirror_config);
     spdlog::info("mirroring {} channel(s) at <= {} Hz each onto {}", mirror.channels().size(),

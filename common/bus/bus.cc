@@ -24,7 +24,8 @@ Transport& Bus::TransportFor(BusKind bus) {
     if (config_.transport == TransportKind::kInProcess) {
       transport = std::make_unique<InProcessTransport>();
     } else if (bus == BusKind::kDds) {
-      transport = std::make_unique<DdsTransport>(config_.dds_domain_id, config_.dds_config);
+      transport = std::make_unique<DdsTransport>(config_.dds_domain_id, EffectiveDdsConfig(config_),
+                                                 config_.dds_security.empty() ? "" : config_.dds_role);
     } else {
       transport = std::make_unique<LcmTransport>(bus == BusKind::kLcmRobot ? config_.lcm_robot_url
                                                                           : config_.lcm_training_url);

@@ -1,5 +1,7 @@
 #include "common/bus/bus_config.h"
 
+#include <cstdlib>
+
 #include "common/error.h"
 
 namespace ddpgfd::bus {
@@ -22,6 +24,18 @@ std::string HostLocalDdsConfig() {
          "</Discovery></Domain></CycloneDDS>";
 }
 
+std::string EffectiveDdsConfig(const BusConfig& config) {
+  if (config.dds_security.empty()) return config.dds_config;
+  std::string base = config.dds_config;
+  if (base.empty()) {
+    const char* env = std::getenv("CYCLONEDDS_URI");
+    base = env ? env : "";
+  }
+  const std::string security = DdsSecurityConfig(config.dds_security, config.dds_role, config.dds_security_plugins);
+  // Cyclone merges a comma-separated list of files and XML fragments in order.
+  return base.empty() ? security : base + "," + security;
+}
+
 const std::vector<std::pair<std::string_view, TransportKind>>& TransportNames() {
   static const std::vector<std::pair<std::string_view, TransportKind>> names{{"network", TransportKind::kNetwork},
                                                                          {"in_process", TransportKind::kInProcess}};
@@ -37,6 +51,7 @@ void BusConfig::Validate() const {
   if (dds_domain_id < 0 || dds_domain_id > 230) {
     throw StartupError("bus.dds_domain_id: " + std::to_string(dds_domain_id) + " is not in [0, 230]");
   }
+  if (!dds_security.empty()) (void)DdsRole(dds_role);
   channels.Validate();
 }
 
@@ -46,6 +61,11 @@ void RegisterBusConfig(ConfigRegistry& registry, BusConfig& config) {
   registry.Add("bus.lcm_training_url", &config.lcm_training_url, "LCM URL of training traffic");
   registry.Add("bus.dds_domain_id", &config.dds_domain_id, "Cyclone DDS domain id");
   registry.Add("bus.dds_config", &config.dds_config, "Cyclone DDS XML or file://path");
+  registry.Add("bus.dds_security", &config.dds_security,
+               "DDS Security credentials directory (ddpgfd security init DIR); empty: no security");
+  registry.Add("bus.dds_role", &config.dds_role, "the role whose certificate this process presents");
+  registry.Add("bus.dds_security_plugins", &config.dds_security_plugins,
+               "directory of Cyclone's libdds_security_{auth,ac,crypto}.so");
   registry.AddTable(
       "channels",
       [&config](const std::string& subkey, const ConfigValue& value) {

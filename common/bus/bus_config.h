@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/bus/channels.h"
+#include "common/bus/dds_security.h"
 #include "common/config/config_registry.h"
 
 namespace ddpgfd::bus {
@@ -27,6 +28,11 @@ struct BusConfig {
   // Cyclone DDS configuration: XML text or file://path. Empty: CYCLONEDDS_URI
   // from the environment, or Cyclone's defaults.
   std::string dds_config;
+  // DDS Security: a credentials directory (`ddpgfd security init DIR`) and
+  // the role whose certificate this process presents. Empty: no security.
+  std::string dds_security;
+  std::string dds_role;  // each program sets its own (replay, learner, actor, ...)
+  std::string dds_security_plugins = DefaultDdsSecurityPluginDir();
   ChannelTable channels = ChannelTable::Default();
 
   // Throws StartupError naming the bad field.
@@ -38,6 +44,11 @@ struct BusConfig {
 // line of XML for bus.dds_config). One-host stacks use it, so they never
 // join a lab network's DDS domain.
 std::string HostLocalDdsConfig();
+
+// What Cyclone DDS is configured with: bus.dds_config (or CYCLONEDDS_URI when
+// empty), plus the DDS Security fragment when bus.dds_security is set. Empty:
+// Cyclone reads CYCLONEDDS_URI itself. Throws StartupError (DdsSecurityConfig).
+std::string EffectiveDdsConfig(const BusConfig& config);
 
 // Declares the bus fields ([bus] in files, --bus.* flags, [channels.NAME] overrides).
 void RegisterBusConfig(ConfigRegistry& registry, BusConfig& config);

@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -152,30 +154,72 @@ class DdsSubscription final : public RawSubscription {
   std::thread thread_;
 };
 
+// A domain made with dds_create_domain lives, threads and all, until it is
+// deleted -- after its last participant is gone, and then until exit, where
+// its receive threads ran into OpenSSL's atexit cleanup (a SIGSEGV at exit
+// with DDS Security). Each transport holds a reference; the last deletes it.
+struct DomainRefs {
+  std::mutex mutex;
+  std::map<int32_t, std::pair<dds_entity_t, int>> by_id;  // domain id -> (handle, transports)
+};
+DomainRefs& Domains() {
+  static auto* domains = new DomainRefs;  // never destroyed: a transport may outlive static objects
+  return *domains;
+}
+
+// True when the domain is this process's and counted (release it later).
+bool AcquireDomain(int32_t domain_id, const std::string& config) {
+  DomainRefs& d = Domains();
+  std::lock_guard lock(d.mutex);
+  if (auto it = d.by_id.find(domain_id); it != d.by_id.end()) {
+    ++it->second.second;
+    return true;
+  }
+  const dds_entity_t domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), config.c_str());
+  if (domain == DDS_RETCODE_PRECONDITION_NOT_MET) return false;  // made outside the bus; not ours to delete
+  if (domain < 0) throw StartupError("bus.dds_config: Cyclone DDS rejected the configuration: " + DdsError(domain));
+  d.by_id.emplace(domain_id, std::make_pair(domain, 1));
+  return true;
+}
+
+void ReleaseDomain(int32_t domain_id) {
+  DomainRefs& d = Domains();
+  std::lock_guard lock(d.mutex);
+  auto it = d.by_id.find(domain_id);
+  if (it == d.by_id.end() || --it->second.second > 0) return;
+  dds_delete(it->second.first);
+  d.by_id.erase(it);
+}
+
 }  // namespace
 
-DdsTransport::DdsTransport(int32_t domain_id, const std::string& config) {
-  if (!config.empty()) {
-    const dds_entity_t domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), config.c_str());
-    // PRECONDITION_NOT_MET: this process made the domain already; it is shared.
-    if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
-      throw StartupError("bus.dds_config: Cyclone DDS rejected the configuration: " + DdsError(domain));
-    }
-  }
+DdsTransport::DdsTransport(int32_t domain_id, const std::string& config, const std::string& security_role)
+    : security_role_(security_role), domain_id_(domain_id) {
+  owns_domain_ = !config.empty() && AcquireDomain(domain_id, config);
   participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
   if (participant_ < 0) {
+    if (owns_domain_) ReleaseDomain(domain_id);
     throw StartupError("DDS: cannot create a participant in domain " + std::to_string(domain_id) + ": " +
-                       DdsError(participant_) + " (check CYCLONEDDS_URI / bus.dds_config)");
+                       DdsError(participant_) +
+                       (security_role_.empty() ? " (check CYCLONEDDS_URI / bus.dds_config)"
+                                               : " (check bus.dds_security: the " + security_role_ +
+                                                     " certificate, key and signed documents, and their dates)"));
   }
 }
 
-DdsTransport::~DdsTransport() { dds_delete(participant_); }
+DdsTransport::~DdsTransport() {
+  dds_delete(participant_);
+  if (owns_domain_) ReleaseDomain(domain_id_);
+}
 
-int32_t DdsTransport::TopicFor(const std::string& name) {
+int32_t DdsTransport::TopicFor(const std::string& name, const char* use) {
   std::lock_guard lock(topics_mutex_);
   auto it = topics_.find(name);
   if (it != topics_.end()) return it->second;
   const dds_entity_t topic = dds_create_topic(participant_, &ddpgfd_dds_Envelope_desc, name.c_str(), nullptr, nullptr);
+  if (topic == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {  // the role may neither publish nor subscribe to it
+    throw StartupError("DDS Security: role " + security_role_ + " may not " + use + " " + name + " (permissions.p7s)");
+  }
   if (topic < 0) throw StartupError("DDS: cannot create topic " + name + ": " + DdsError(topic));
   topics_.emplace(name, topic);
   return topic;
@@ -183,16 +227,22 @@ int32_t DdsTransport::TopicFor(const std::string& name) {
 
 std::unique_ptr<RawWriter> DdsTransport::CreateWriter(const ChannelSpec& spec) {
   dds_qos_t* qos = MakeQos(spec.qos);
-  const dds_entity_t writer = dds_create_writer(participant_, TopicFor(spec.name), qos, nullptr);
+  const dds_entity_t writer = dds_create_writer(participant_, TopicFor(spec.name, "publish"), qos, nullptr);
   dds_delete_qos(qos);
+  if (writer == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    throw StartupError("DDS Security: role " + security_role_ + " may not publish " + spec.name + " (permissions.p7s)");
+  }
   if (writer < 0) throw StartupError("DDS: cannot create a writer on " + spec.name + ": " + DdsError(writer));
   return std::make_unique<DdsWriter>(writer, spec.name, spec.qos);
 }
 
 std::unique_ptr<RawSubscription> DdsTransport::Subscribe(const ChannelSpec& spec, RawHandler handler) {
   dds_qos_t* qos = MakeQos(spec.qos);
-  const dds_entity_t reader = dds_create_reader(participant_, TopicFor(spec.name), qos, nullptr);
+  const dds_entity_t reader = dds_create_reader(participant_, TopicFor(spec.name, "subscribe to"), qos, nullptr);
   dds_delete_qos(qos);
+  if (reader == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+    throw StartupError("DDS Security: role " + security_role_ + " may not subscribe to " + spec.name + " (permissions.p7s)");
+  }
   if (reader < 0) throw StartupError("DDS: cannot create a reader on " + spec.name + ": " + DdsError(reader));
   return std::make_unique<DdsSubscription>(participant_, reader, std::move(handler));
 }

@@ -16,8 +16,10 @@ namespace ddpgfd::bus {
 // middleware listener), which calls the handler.
 class DdsTransport final : public Transport {
  public:
-  // `config`: Cyclone XML or file://path; empty: CYCLONEDDS_URI / defaults.
-  DdsTransport(int32_t domain_id, const std::string& config);  // throws StartupError
+  // `config`: Cyclone XML or file:// URIs, comma-separated (EffectiveDdsConfig);
+  // empty: CYCLONEDDS_URI / defaults; `security_role`: the
+  // DDS Security role it presents, empty without security (for messages).
+  DdsTransport(int32_t domain_id, const std::string& config, const std::string& security_role = "");  // throws StartupError
   ~DdsTransport() override;
   DdsTransport(const DdsTransport&) = delete;
   DdsTransport& operator=(const DdsTransport&) = delete;
@@ -26,8 +28,11 @@ class DdsTransport final : public Transport {
   std::unique_ptr<RawSubscription> Subscribe(const ChannelSpec& spec, RawHandler handler) override;
 
  private:
-  int32_t TopicFor(const std::string& name);
+  int32_t TopicFor(const std::string& name, const char* use);  // use: "publish" | "subscribe to" (messages)
 
+  std::string security_role_;
+  int32_t domain_id_ = 0;
+  bool owns_domain_ = false;  // holds a reference to the domain it configured (dds_transport.cc)
   int32_t participant_ = 0;
   std::mutex topics_mutex_;
   std::map<std::string, int32_t> topics_;

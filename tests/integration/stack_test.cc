@@ -136,12 +136,36 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
   // 13: bit-flipped ACTOR_STATS once ended a run after 515 env steps and put
   // 4.1e18 into summary.json): the length and the summary come from the
   // launcher's own children, so this changes neither.
+  // And one on the stack's DDS domain, with no certificate, offers weights
+  // that would stop every actor (a zero policy, version 50000: within the
+  // actors' max_version_jump). DDS Security (on by default) keeps it out.
   std::atomic<bool> training{true};
   std::thread forger([&] {
     bus::Bus bus{bus::BusConfig{}};
     auto actor_stats = bus.MakePublisher(bus::kActorStats);
     auto learner_stats = bus.MakePublisher(bus::kLearnerStats);
+    bus::BusConfig stack_dds;
+    stack_dds.dds_domain_id = 1 + static_cast<int32_t>(train.pid() % 230);  // the launcher's rule
+    stack_dds.dds_config = bus::HostLocalDdsConfig();
+    bus::Bus dds(stack_dds);
+    auto weights = dds.MakePublisher(bus::kPolicyWeights);
+    ddpgfd_msgs::policy_weights_t zero{};
+    zero.version = 50000;
+    zero.obs_dim = zero.act_dim = 2;  // slot
+    zero.obs_mean.assign(2, 0.0f);
+    zero.obs_inv_std.assign(2, 1.0f);
+    zero.obs_clip = 5.0f;
+    zero.num_layers = 1;
+    zero.layer_inputs = {2};
+    zero.layer_outputs = {2};
+    zero.layer_activation = {ddpgfd_msgs::policy_weights_t::ACT_TANH};
+    zero.num_values = 6;
+    zero.values.assign(6, 0.0f);
     for (int64_t seq = 0; training; ++seq) {
+      if (seq % 10 == 0) {
+        zero.utime = NowUtime();
+        (void)weights.Publish(zero);
+      }
       for (int32_t id : {0, 1, 7}) {
         ddpgfd_msgs::actor_stats_t s{};
         s.seq = seq;
@@ -176,10 +200,26 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
   EXPECT_GE(domain, 1);
   EXPECT_LE(domain, 230);
   EXPECT_TRUE(summary["distributed"]["dds_host_local"].get<bool>());
-  for (const char* log : {"logs/replay.log", "logs/learner.log", "logs/actor-0.log", "logs/evaluator.log"}) {
+  EXPECT_EQ(summary["distributed"]["dds_security"].get<std::string>(), "ephemeral");
+  std::string credentials;
+  for (const auto& [log, role] : std::vector<std::pair<std::string, std::string>>{
+           {"logs/replay.log", "replay"}, {"logs/learner.log", "learner"}, {"logs/actor-0.log", "actor"},
+           {"logs/evaluator.log", "evaluator"}}) {
     const std::string text = Slurp((out / log).string());
     EXPECT_NE(text.find("bus.dds_domain_id = " + std::to_string(domain)), std::string::npos) << log;
     EXPECT_NE(text.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << log;
+    EXPECT_NE(text.find("bus.dds_role = \"" + role + "\""), std::string::npos) << log;
+    const auto at = text.find("bus.dds_security = \"");
+    ASSERT_NE(at, std::string::npos) << log;
+    credentials = text.substr(at + 20, text.find('"', at + 20) - at - 20);
+  }
+  EXPECT_FALSE(fs::exists(credentials)) << credentials << ": the run's own credentials go with it";
+  // The forged weights never arrived: no actor refused or adopted them.
+  for (int id : {0, 1}) {
+    std::ifstream actor_summary(out / ("logs/actor-" + std::to_string(id) + ".json"));
+    const auto a = nlohmann::json::parse(actor_summary);
+    EXPECT_EQ(a["refused_messages"].get<int64_t>(), 0) << id;
+    EXPECT_LT(a["policy_version"].get<int64_t>(), 50000) << id;
   }
   for (const char* f : {"curve.csv", "policy.nn", "checkpoints/latest.json", "replay/transitions.lcmlog",
                         "logs/replay.log", "logs/learner.log", "logs/actor-0.log", "logs/actor-1.log", "logs/evaluator.log"}) {

@@ -2,14 +2,24 @@
 //   bus_peer lcm-send --count N [--every K --pause-us U]   N bench payloads on BENCH_LCM, seq 0..N-1
 //   bus_peer dds-write --writer-id K --count N             N transition batches on TRANSITIONS
 //   bus_peer dds-weights --values N --version V            one policy_weights_t, then waits for SIGTERM
-// Prints "ready", then "done ..." (or "written <hash>") on stdout.
+//   bus_peer dds-listen --channel C --seconds S            counts payloads on DDS channel C for S seconds
+//   bus_peer dds-forge --channel C --seconds S --marker M  writes 64 bytes of M on C every 20 ms for S seconds
+// Prints "ready", then "done N" (or "written <hash>", or "received N" and
+// " M:K" per marker byte M seen K times) on stdout.
+// --dds-security DIR --dds-role ROLE (before the subcommand): with DDS Security
+// as that role. A bus that refuses (DDS Security permissions) prints
+// "error <message>" and exits 2.
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include "common/bus/bus.h"
+#include "common/error.h"
 #include "common/time.h"
 #include "tests/support/payload_hash.h"
 #include "common/process/signal_wait.h"
@@ -23,8 +33,10 @@ void Say(const std::string& line) {
   std::fflush(stdout);
 }
 
+bus::BusConfig g_bus_config;  // the DDS Security flags
+
 int LcmSend(int64_t count, int64_t every, int64_t pause_us) {
-  bus::Bus bus{bus::BusConfig{}};
+  bus::Bus bus{g_bus_config};
   auto publisher = bus.MakePublisher(bus::kBenchLcm);
   Say("ready");
   ddpgfd_msgs::bench_payload_t msg{};
@@ -43,7 +55,7 @@ int LcmSend(int64_t count, int64_t every, int64_t pause_us) {
 }
 
 int DdsWrite(int32_t writer_id, int64_t count) {
-  bus::Bus bus{bus::BusConfig{}};
+  bus::Bus bus{g_bus_config};
   auto publisher = bus.MakePublisher(bus::kTransitions);
   Say("ready");
   if (!publisher.WaitForSubscribers(1, 20000)) {
@@ -83,7 +95,7 @@ int DdsWrite(int32_t writer_id, int64_t count) {
 }
 
 int DdsWeights(int32_t values, int64_t version) {
-  bus::Bus bus{bus::BusConfig{}};
+  bus::Bus bus{g_bus_config};
   auto publisher = bus.MakePublisher(bus::kPolicyWeights);
   ddpgfd_msgs::policy_weights_t w{};
   w.utime = NowUtime();
@@ -106,6 +118,40 @@ int DdsWeights(int32_t values, int64_t version) {
   return 0;
 }
 
+int DdsListen(const std::string& channel, double seconds) {
+  bus::Bus bus{g_bus_config};
+  std::mutex mutex;
+  int64_t received = 0;
+  std::map<int, int64_t> by_marker;
+  const bus::Subscription sub = bus.SubscribeRaw(channel, [&](std::span<const uint8_t> payload) {
+    std::lock_guard lock(mutex);
+    ++received;
+    if (!payload.empty()) ++by_marker[payload[0]];
+  });
+  Say("ready");
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  std::lock_guard lock(mutex);
+  std::string line = "received " + std::to_string(received);
+  for (const auto& [marker, count] : by_marker) line += " " + std::to_string(marker) + ":" + std::to_string(count);
+  Say(line);
+  return 0;
+}
+
+int DdsForge(const std::string& channel, double seconds, int marker) {
+  bus::Bus bus{g_bus_config};
+  const std::unique_ptr<bus::RawWriter> writer = bus.CreateRawWriter(bus.channels().Get(channel));
+  Say("ready");
+  const std::vector<uint8_t> payload(64, static_cast<uint8_t>(marker));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int64_t written = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (writer->Write(payload).ok()) ++written;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  Say("done " + std::to_string(written));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,8 +169,27 @@ int main(int argc, char** argv) {
   auto* dds_weights = app.add_subcommand("dds-weights");
   dds_weights->add_option("--values", values)->required();
   dds_weights->add_option("--version", version);
+  std::string channel;
+  double seconds = 1.0;
+  int marker = 0x5a;
+  auto* dds_listen = app.add_subcommand("dds-listen");
+  auto* dds_forge = app.add_subcommand("dds-forge");
+  for (auto* cmd : {dds_listen, dds_forge}) {
+    cmd->add_option("--channel", channel)->required();
+    cmd->add_option("--seconds", seconds)->required();
+  }
+  dds_forge->add_option("--marker", marker)->check(CLI::Range(0, 255));
+  app.add_option("--dds-security", g_bus_config.dds_security);
+  app.add_option("--dds-role", g_bus_config.dds_role);
   CLI11_PARSE(app, argc, argv);
-  if (lcm_send->parsed()) return LcmSend(count, every, pause_us);
-  if (dds_write->parsed()) return DdsWrite(writer_id, count);
-  return DdsWeights(values, version);
+  try {
+    if (lcm_send->parsed()) return LcmSend(count, every, pause_us);
+    if (dds_write->parsed()) return DdsWrite(writer_id, count);
+    if (dds_listen->parsed()) return DdsListen(channel, seconds);
+    if (dds_forge->parsed()) return DdsForge(channel, seconds, marker);
+    return DdsWeights(values, version);
+  } catch (const StartupError& e) {
+    Say(std::string("error ") + e.what());
+    return 2;
+  }
 }

@@ -17,6 +17,7 @@
 
 #include "core/policy.h"
 #include "common/bus/bus.h"
+#include "tools/security/dds_credentials.h"
 #include "common/error.h"
 #include "common/time.h"
 #include "common/process/child_process.h"
@@ -181,12 +182,31 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   bus_config.dds_domain_id = options.dds_domain >= 0 ? options.dds_domain : 1 + static_cast<int32_t>(getpid() % 230);
   bus_config.dds_config = options.dds_config.empty() ? bus::HostLocalDdsConfig() : options.dds_config;
   bus_config.Validate();
+  // Every process presents its role's certificate on the training domain;
+  // ephemeral credentials keep a one-host run one command.
+  std::unique_ptr<security::TemporaryCredentials> ephemeral_credentials;
+  std::string security_dir;
+  if (options.dds_security.empty()) {
+    ephemeral_credentials = std::make_unique<security::TemporaryCredentials>();
+    security_dir = ephemeral_credentials->dir();
+  } else if (options.dds_security != "off") {
+    security_dir = fs::absolute(options.dds_security).string();
+  }
   const std::vector<std::string> bus_args{"--bus.dds_domain_id", std::to_string(bus_config.dds_domain_id),
                                           "--bus.dds_config", bus_config.dds_config};
-  auto with_bus = [&](std::vector<std::string> argv) {
+  auto with_bus = [&](std::vector<std::string> argv, const std::string& role) {
     argv.insert(argv.end(), bus_args.begin(), bus_args.end());
+    if (!security_dir.empty()) argv.insert(argv.end(), {"--bus.dds_security", security_dir, "--bus.dds_role", role});
     return argv;
   };
+  if (!security_dir.empty()) {  // a bad directory fails here, with one line, before anything starts
+    for (const auto& role : bus::DdsRoles()) {
+      bus::BusConfig check = bus_config;
+      check.dds_security = security_dir;
+      check.dds_role = std::string(role.role);
+      (void)bus::EffectiveDdsConfig(check);
+    }
+  }
   // A training sim actor's part of env_steps (rounded up: together they do at least env_steps).
   const int64_t share = (c.env_steps + std::max(1, options.actors) - 1) / std::max(1, options.actors);
   // The stack's view, over the same buses the processes use.
@@ -312,12 +332,12 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
       throw StartupError("--robot: no SAFETY_STATUS and ROBOT_STATE within 20 s (see " + logs + "driver.log, safety.log)");
     }
   }
-  auto replay = std::make_unique<ChildProcess>(with_bus(replay_args), logs + "replay.log");
-  auto learner = std::make_unique<ChildProcess>(with_bus(learner_args), logs + "learner.log");
+  auto replay = std::make_unique<ChildProcess>(with_bus(replay_args, "replay"), logs + "replay.log");
+  auto learner = std::make_unique<ChildProcess>(with_bus(learner_args, "learner"), logs + "learner.log");
   std::vector<std::unique_ptr<ChildProcess>> actors;
   actors.reserve(static_cast<size_t>(options.actors));
   for (int i = 0; i < options.actors; ++i) {
-    actors.push_back(std::make_unique<ChildProcess>(with_bus(actor_args(i, false)), logs + "actor-" + std::to_string(i) + ".log"));
+    actors.push_back(std::make_unique<ChildProcess>(with_bus(actor_args(i, false), "actor"), logs + "actor-" + std::to_string(i) + ".log"));
   }
   for (int i = 0; i < (ro.enabled ? ro.actors : 0); ++i) {
     const int id = RobotOptions::kFirstActorId + i;
@@ -329,12 +349,12 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     } else {
       a.insert(a.end(), {"--initial_weights", "true"});
     }
-    robot_actors.push_back(std::make_unique<ChildProcess>(with_bus(a), logs + "robot-actor-" + std::to_string(i) + ".log"));
+    robot_actors.push_back(std::make_unique<ChildProcess>(with_bus(a, "actor"), logs + "robot-actor-" + std::to_string(i) + ".log"));
   }
   std::unique_ptr<ChildProcess> evaluator, mirror;
-  if (options.evaluator) evaluator = std::make_unique<ChildProcess>(with_bus(actor_args(1000, true)), logs + "evaluator.log");
+  if (options.evaluator) evaluator = std::make_unique<ChildProcess>(with_bus(actor_args(1000, true), "evaluator"), logs + "evaluator.log");
   if (options.mirror) {
-    mirror = std::make_unique<ChildProcess>(with_bus({FindProgram(options.bin_dir, "ddpgfd-mirror", "tools")}),
+    mirror = std::make_unique<ChildProcess>(with_bus({FindProgram(options.bin_dir, "ddpgfd-mirror", "tools")}, "mirror"),
                                             logs + "mirror.log");
   }
 
@@ -503,7 +523,9 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   nlohmann::json extra = {{"distributed",
                            {{"actors", options.actors}, {"publish_every", options.publish_every},
                             {"dds_domain", bus_config.dds_domain_id},
-                            {"dds_host_local", options.dds_config.empty()}}}};
+                            {"dds_host_local", options.dds_config.empty()},
+                            {"dds_security", options.dds_security.empty() ? "ephemeral"
+                                             : options.dds_security == "off" ? "off" : "credentials"}}}};
   if (ro.enabled) {
     std::lock_guard lock(view.mutex);
     // The robot's own curve: each noise-free robot episode, and the success

@@ -32,6 +32,10 @@ struct DistributedOptions {
   // default), unless a Cyclone config (XML or file://) is given.
   int dds_domain = -1;
   std::string dds_config;
+  // DDS Security for the stack: "" (default) fresh credentials in a temporary
+  // directory, removed at the end; a directory made by `ddpgfd security
+  // init`; or "off".
+  std::string dds_security;
   RobotOptions robot;
 };
 
