@@ -1,5 +1,7 @@
 #include "actor/actor_service.h"
 
+#include <nlohmann/json.hpp>
+
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 #include "common/seed.h"
 #include "msgs/episode_message.h"
 #include "msgs/policy_weights.h"
+#include "common/atomic_file.h"
 #include "common/config/config_checks.h"
 #include "common/error.h"
 #include "common/time.h"
@@ -69,7 +72,9 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
         "training actor: every k-th episode without noise, reported as an evaluation (still sent; 0: never)");
   r.Add("n_step", &c.n_step, "n of the n-step return");
   r.Add("gamma", &c.gamma, "discount of the n-step return");
-  r.Add("summary_out", &c.summary_out, "at exit, write this process's totals here as JSON (empty: none)");
+  r.Add("summary_out", &c.summary_out,
+        "write this process's totals and its last eval_episodes outcomes here as JSON, every stats_every_s and at exit "
+        "(empty: none)");
   r.Add("max_version_jump", &c.max_version_jump, "weights more than this many versions past the ones in use are refused");
   r.Add("initial_weights", &c.initial_weights, "act with untrained weights until the learner's arrive");
   r.Add("policy", &c.policy_file, "act with this policy file (policy.nn of ddpgfd train) until the learner's weights arrive");
@@ -320,6 +325,34 @@ void ActorService::PublishStats(double steps_per_s, bool waiting) {
   stats_pub_.PublishBestEffort(s);
 }
 
+void ActorService::WriteSummary() const {
+  if (config_.summary_out.empty()) return;
+  nlohmann::json recent = {{"episodes", recent_.size()}};
+  int64_t successes = 0;
+  double sparse = 0, shaped = 0, final_shaped = 0;
+  for (const Outcome& o : recent_) {
+    successes += o.success ? 1 : 0;
+    sparse += o.sparse_return;
+    shaped += o.shaped_return;
+    final_shaped += o.final_shaped;
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(recent_.size()));
+  recent["successes"] = successes;
+  recent["mean_sparse_return"] = sparse / n;
+  recent["mean_shaped_return"] = shaped / n;
+  recent["mean_final_shaped"] = final_shaped / n;
+  const nlohmann::json totals = {{"env_steps", env_steps()},          {"episodes", episodes_},
+                                 {"successes", successes_},           {"aborted_episodes", aborted_episodes_},
+                                 {"batches", batches_sent()},         {"policy_version", policy_version()},
+                                 {"dropped_batches", dropped_batches()}, {"refused_messages", refused_messages()},
+                                 {"recent", recent}};
+  try {
+    WriteFileAtomically(config_.summary_out, totals.dump(2) + "\n");
+  } catch (const std::runtime_error& e) {
+    spdlog::warn("summary_out: {} (tried again with the next stats)", e.what());
+  }
+}
+
 void ActorService::Run() {
   const auto stats_ns = static_cast<int64_t>(config_.stats_every_s * 1e9);
   int64_t last_stats_ns = MonotonicNs(), steps_at_stats = 0;
@@ -327,6 +360,7 @@ void ActorService::Run() {
     const int64_t now = MonotonicNs();
     if (now - last_stats_ns < stats_ns) return;
     PublishStats(static_cast<double>(env_steps_ - steps_at_stats) * 1e9 / static_cast<double>(now - last_stats_ns), waiting);
+    WriteSummary();
     last_stats_ns = now;
     steps_at_stats = env_steps_;
   };
@@ -442,6 +476,8 @@ void ActorService::Run() {
     report.steps = static_cast<int32_t>(episode.steps.size());
     report.wall_s = static_cast<float>(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     report_pub_.PublishBestEffort(report);
+    recent_.push_back({report.success != 0, report.sparse_return, report.shaped_return, report.final_shaped});
+    while (recent_.size() > static_cast<size_t>(config_.eval_episodes)) recent_.pop_front();
     if (!config_.eval) {
       bool waiting;
       {

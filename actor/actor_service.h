@@ -94,6 +94,11 @@ class ActorService {
   int64_t refused_messages() const EXCLUDES(mutex_);  // weights and acks refused (see actor_stats_t)
   int64_t unacked_bytes() const EXCLUDES(mutex_);
   int64_t policy_version() const EXCLUDES(mutex_);
+  // Writes config.summary_out (if set), atomically: the totals above and
+  // "recent", the outcomes of the last eval_episodes episodes. Run() writes
+  // it with every ACTOR_STATS and at its end: the launcher reads its own
+  // children's files for progress, the curve and its summary, never telemetry.
+  void WriteSummary() const EXCLUDES(mutex_);
 
  private:
   static int64_t NewStreamId();  // random, positive
@@ -131,6 +136,11 @@ class ActorService {
   std::condition_variable outbox_wake_;
 
   std::atomic<int64_t> env_steps_{0};
+  struct Outcome {
+    bool success;
+    double sparse_return, shaped_return, final_shaped;
+  };
+  std::deque<Outcome> recent_;  // the last eval_episodes reported episodes
   int64_t episodes_ = 0;
   int64_t aborted_episodes_ = 0;
   int64_t successes_ = 0;  // not data (robot: a gate fault or restart, stale state)

@@ -1,9 +1,7 @@
 // ddpgfd-actor: one environment -- simulated, or the robot through the safety gate -- acting for the learner (or an evaluator).
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "actor/actor_service.h"
-#include "common/atomic_file.h"
 #include "common/bus/bus.h"
 #include "common/process/run_service.h"
 #include "common/process/signal_wait.h"
@@ -32,13 +30,6 @@ int main(int argc, char** argv) {
                  service.env_steps(), service.episodes(), service.successes(), service.aborted_episodes(),
                  service.batches_sent(), service.policy_version(), service.dropped_batches(),
                  service.refused_messages());
-    if (!config.summary_out.empty()) {
-      const nlohmann::json totals = {{"env_steps", service.env_steps()},        {"episodes", service.episodes()},
-                                     {"successes", service.successes()},        {"aborted_episodes", service.aborted_episodes()},
-                                     {"batches", service.batches_sent()},       {"policy_version", service.policy_version()},
-                                     {"dropped_batches", service.dropped_batches()},
-                                     {"refused_messages", service.refused_messages()}};
-      WriteFileAtomically(config.summary_out, totals.dump(2) + "\n");
-    }
+    service.WriteSummary();
   });
 }

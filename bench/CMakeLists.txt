@@ -23,7 +23,7 @@ target_link_libraries(bench_sim PRIVATE ddpgfd::sim benchmark::benchmark CLI11::
 
 add_executable(bench_stack stack/stack_bench.cc)
 ddpgfd_target_options(bench_stack)
-target_link_libraries(bench_stack PRIVATE ddpgfd::bus ddpgfd::learner ddpgfd::replay ddpgfd::sim ddpgfd::train CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(bench_stack PRIVATE ddpgfd::bus ddpgfd::learner ddpgfd::replay ddpgfd::sim ddpgfd::train ddpgfd::security_tools CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(bench_stack ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor)
 
 add_executable(bench_safety safety/safety_bench.cc)

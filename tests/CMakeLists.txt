@@ -38,7 +38,8 @@ foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinToleranc
         Stack.ReplayKilledAndRestartedLosesNothing Stack.NeverWaitActorStartedWhileTheServerIsDownLosesNothing
         Stack.LearnerKilledResumesAndVersionsNeverGoBack
         Stack.LateActorGetsTheWeightsWithinASecond Stack.MalformedMessagesAreDroppedAndCounted
-        Stack.SeveralMinibatchesPerRequest StackLaunch.AnActorKilledEndsTheRunWithAnErrorNamingIt)
+        Stack.SeveralMinibatchesPerRequest StackLaunch.AnActorKilledEndsTheRunWithAnErrorNamingIt
+        StackLaunch.ASilentActorEndsTheRunWithAnErrorNamingIt)
   add_test(NAME stack_test.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:stack_test> --gtest_filter=${case})
   set_tests_properties(stack_test.${case} PROPERTIES TIMEOUT 420 LABELS "integration;netns")

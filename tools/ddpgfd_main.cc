@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--dds-config", distributed.dds_config,
                         "--distributed: Cyclone DDS config for the stack, XML or file://PATH (default: this host only, "
                         "loopback)");
+  train_cmd->add_option("--actor-silence-s", distributed.actor_silence_s,
+                        "--distributed: a training actor whose env steps do not move for this long ends the run (exit 2)")
+      ->capture_default_str()->check(CLI::Range(1.0, 86400.0));
   train_cmd->add_option("--dds-security", distributed.dds_security,
                         "--distributed: DDS Security credentials directory (ddpgfd security init), or off "
                         "(default: fresh credentials for this run only)");

@@ -3,9 +3,12 @@
 //     the paper's 40 updates per env step: the actor waits for the learner, as
 //     sim actors do; the replay persisting what it ingests) against the same
 //     learner's work in one process (sample, update, priorities, same sizes)
-//     just before and just after; --repeats times; medians.
+//     just before and just after; --repeats times; medians. Each repeat runs
+//     the stack twice, without and with DDS Security (credentials made for
+//     the run, every process presenting its role's certificate).
 //  2. Replay ingest (agent transitions stored per second) and sampled items
-//     per second with 1, 4 and 16 slot actors and a learner, no rate limit.
+//     per second with 1, 4 and 16 slot actors and a learner, no rate limit,
+//     without and with DDS Security.
 //  3. Sampled items per second, and the median time from an actor sending a
 //     transition to its first sampling (REPLAY_STATS).
 // The last line of stdout is one JSON object.
@@ -17,6 +20,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -25,6 +29,7 @@
 #include "common/bus/bus.h"
 #include "common/process/child_process.h"
 #include "common/time.h"
+#include "tools/security/dds_credentials.h"
 #include "learner/ddpgfd_update.h"
 #include "replay_server/prioritized_replay.h"
 #include "sim/insertion_env.h"
@@ -142,22 +147,31 @@ int main(int argc, char** argv) {
   // The VM's speed drifts by 10-20% over minutes: each stack window sits
   // between two one-process windows and is compared with their mean; the
   // medians over the repeats are reported.
-  std::vector<double> ratios, stack_runs, inprocess_runs, latencies;
   const double inprocess_seconds = std::min(seconds, 10.0);
+  // Credentials for the secure runs; `secure(argv, role)` adds a role's flags.
+  const security::TemporaryCredentials credentials;
+  auto secure = [&](std::vector<std::string> args, bool on, const std::string& role) {
+    if (on) args.insert(args.end(), {"--bus.dds_security", credentials.dir(), "--bus.dds_role", role});
+    return args;
+  };
+  std::map<bool, std::vector<double>> ratios, stack_runs, inprocess_runs, latencies;  // by security on
   double inprocess_before = InProcessUpdatesPerSecond(kObs, kAct, kBatch, inprocess_seconds);
   for (int rep = 0; rep < repeats; ++rep) {
+   for (const bool on : {false, true}) {
     std::vector<std::unique_ptr<ChildProcess>> procs;
     procs.push_back(std::make_unique<ChildProcess>(
-        std::vector<std::string>{replay_bin, "--obs_dim", std::to_string(kObs), "--act_dim", std::to_string(kAct),
-                                 "--rate_limiter.replay_ratio", "40", "--rate_limiter.min_size", "1000", "--log_level", "warn",
-                                 "--data_dir", (dir / ("replay-" + std::to_string(rep))).string()},
+        secure({replay_bin, "--obs_dim", std::to_string(kObs), "--act_dim", std::to_string(kAct),
+                "--rate_limiter.replay_ratio", "40", "--rate_limiter.min_size", "1000", "--log_level", "warn",
+                "--data_dir", (dir / ("replay-" + std::to_string(rep) + (on ? "-secure" : ""))).string()},
+               on, "replay"),
         (dir / "replay.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
-        std::vector<std::string>{learner_bin, "--normalizer", peg_normalizer, "--pretrain_updates", "0", "--batch", std::to_string(kBatch),
-                                 "--batches_per_request", std::to_string(batches_per_request), "--log_level", "warn"},
+        secure({learner_bin, "--normalizer", peg_normalizer, "--pretrain_updates", "0", "--batch", std::to_string(kBatch),
+                "--batches_per_request", std::to_string(batches_per_request), "--log_level", "warn"},
+               on, "learner"),
         (dir / "learner.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
-        std::vector<std::string>{actor_bin, "--task", "peg", "--actor_id", "0", "--log_level", "warn"},
+        secure({actor_bin, "--task", "peg", "--actor_id", "0", "--log_level", "warn"}, on, "actor"),
         (dir / "actor-0.log").string()));
     window(10.0);
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
@@ -182,34 +196,42 @@ int main(int argc, char** argv) {
     const double inprocess_after = InProcessUpdatesPerSecond(kObs, kAct, kBatch, inprocess_seconds);
     const double inprocess_ups = 0.5 * (inprocess_before + inprocess_after);
     inprocess_before = inprocess_after;
-    stack_runs.push_back(stack_ups);
-    inprocess_runs.push_back(inprocess_ups);
-    ratios.push_back(inprocess_ups > 0 ? stack_ups / inprocess_ups : 0.0);
-    latencies.push_back(latency);
-    std::fprintf(stderr, "learner: %.0f updates/s in the stack, %.0f in one process (%.2f); first sampling %.1f ms after sending\n",
-                 stack_ups, inprocess_ups, ratios.back(), latency);
+    stack_runs[on].push_back(stack_ups);
+    inprocess_runs[on].push_back(inprocess_ups);
+    ratios[on].push_back(inprocess_ups > 0 ? stack_ups / inprocess_ups : 0.0);
+    latencies[on].push_back(latency);
+    std::fprintf(stderr, "learner%s: %.0f updates/s in the stack, %.0f in one process (%.2f); first sampling %.1f ms after sending\n",
+                 on ? " (DDS Security)" : "", stack_ups, inprocess_ups, ratios[on].back(), latency);
+   }
   }
-  result["stack_updates_per_s"] = Median(stack_runs);
-  result["inprocess_updates_per_s"] = Median(inprocess_runs);
-  result["stack_vs_inprocess"] = Median(ratios);
-  result["stack_vs_inprocess_runs"] = ratios;
-  result["sampled_items_per_s"] = Median(stack_runs) * kBatch;
-  result["first_sample_latency_ms_p50"] = Median(latencies);
+  for (const bool on : {false, true}) {
+    const std::string prefix = on ? "secure_" : "";
+    result[prefix + "stack_updates_per_s"] = Median(stack_runs[on]);
+    result[prefix + "inprocess_updates_per_s"] = Median(inprocess_runs[on]);
+    result[prefix + "stack_vs_inprocess"] = Median(ratios[on]);
+    result[prefix + "stack_vs_inprocess_runs"] = ratios[on];
+    result[prefix + "sampled_items_per_s"] = Median(stack_runs[on]) * kBatch;
+    result[prefix + "first_sample_latency_ms_p50"] = Median(latencies[on]);
+  }
 
   // 2. Ingest and sampling with 1, 4 and 16 slot actors, a learner, no rate limit.
   for (int n : actor_counts) {
+   for (const bool on : {false, true}) {
     std::vector<std::unique_ptr<ChildProcess>> procs;
     procs.push_back(std::make_unique<ChildProcess>(
-        std::vector<std::string>{replay_bin, "--obs_dim", "2", "--act_dim", "2", "--rate_limiter.replay_ratio", "0",
-                                 "--rate_limiter.min_size", "1000", "--log_level", "warn"},
+        secure({replay_bin, "--obs_dim", "2", "--act_dim", "2", "--rate_limiter.replay_ratio", "0",
+                "--rate_limiter.min_size", "1000", "--log_level", "warn"},
+               on, "replay"),
         (dir / "replay-ingest.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
-        std::vector<std::string>{learner_bin, "--normalizer", slot_normalizer, "--pretrain_updates", "0", "--log_level", "warn"},
+        secure({learner_bin, "--normalizer", slot_normalizer, "--pretrain_updates", "0", "--log_level", "warn"}, on,
+               "learner"),
         (dir / "learner-ingest.log").string()));
     for (int i = 0; i < n; ++i) {
       procs.push_back(std::make_unique<ChildProcess>(
-          std::vector<std::string>{actor_bin, "--task", "slot", "--actor_id", std::to_string(i), "--max_unacked", "32",
-                                   "--log_level", "warn"},
+          secure({actor_bin, "--task", "slot", "--actor_id", std::to_string(i), "--max_unacked", "32", "--log_level",
+                  "warn"},
+                 on, "actor"),
           (dir / "actor-ingest.log").string()));
     }
     window(8.0);
@@ -226,9 +248,12 @@ int main(int argc, char** argv) {
       ingest = static_cast<double>(r.back().inserted_total - r.front().inserted_total) / dt;
       sampled = static_cast<double>(r.back().sampled_total - r.front().sampled_total) / dt;
     }
-    result["ingest_transitions_per_s_" + std::to_string(n)] = ingest;
-    result["sampled_items_per_s_" + std::to_string(n)] = sampled;
-    std::fprintf(stderr, "%2d actor(s): %.0f transitions/s stored, %.0f items/s sampled\n", n, ingest, sampled);
+    const std::string prefix = on ? "secure_" : "";
+    result[prefix + "ingest_transitions_per_s_" + std::to_string(n)] = ingest;
+    result[prefix + "sampled_items_per_s_" + std::to_string(n)] = sampled;
+    std::fprintf(stderr, "%2d actor(s)%s: %.0f transitions/s stored, %.0f items/s sampled\n", n,
+                 on ? " (DDS Security)" : "", ingest, sampled);
+   }
   }
   fs::remove_all(dir);
   std::printf("%s\n", result.dump().c_str());

@@ -7,7 +7,11 @@
 #include "actor/actor_service.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <set>
 #include <vector>
@@ -150,6 +154,62 @@ TEST(ActorService, AWeightsVersionPastTheWindowIsRefusedAndTheLearnersNextOneIsT
   ASSERT_TRUE(weights.Publish(SlotWeights(1041)).ok());
   EXPECT_EQ(actor.policy_version(), 1041);
   EXPECT_EQ(actor.refused_messages(), 2);
+}
+
+// The launcher's view of an actor is its --summary_out file (issue 13: never
+// telemetry): totals, and "recent", the last eval_episodes episodes -- checked
+// here against the EPISODE_REPORTs the same episodes produced.
+TEST(ActorService, TheSummaryFileHoldsTheTotalsAndTheLastEvalEpisodesOutcomes) {
+  bus::BusConfig bc;
+  bc.transport = bus::TransportKind::kInProcess;
+  bus::Bus bus(bc);
+  Mutex mutex;
+  std::vector<ddpgfd_msgs::episode_report_t> reports;
+  auto sub = bus.Subscribe<ddpgfd_msgs::episode_report_t>(bus::kEpisodeReport, [&](const ddpgfd_msgs::episode_report_t& r) {
+    MutexLock lock(mutex);
+    reports.push_back(r);
+  });
+  const std::string summary = ::testing::TempDir() + "/actor-summary-" + std::to_string(getpid()) + ".json";
+  actor::ActorServiceConfig c;
+  c.task = "slot";
+  c.never_wait = true;  // nothing acknowledges here
+  c.initial_weights = true;
+  c.noise = 0.5;        // a mix of successes and failures
+  c.max_episodes = 40;
+  c.eval_episodes = 3;
+  c.resend_after_s = 0.2;
+  c.summary_out = summary;
+  actor::ActorService actor(bus, c);
+  actor.Run();
+  actor.WriteSummary();
+  std::ifstream in(summary);
+  const auto j = nlohmann::json::parse(in);
+  MutexLock lock(mutex);
+  ASSERT_EQ(reports.size(), 40u);
+  int64_t steps = 0, successes = 0;
+  for (const auto& r : reports) {
+    steps += r.steps;
+    successes += r.success ? 1 : 0;
+  }
+  EXPECT_EQ(j["env_steps"].get<int64_t>(), steps);
+  EXPECT_EQ(j["episodes"].get<int64_t>(), 40);
+  EXPECT_EQ(j["successes"].get<int64_t>(), successes);
+  EXPECT_EQ(j["batches"].get<int64_t>(), 40);
+  const auto& recent = j["recent"];
+  EXPECT_EQ(recent["episodes"].get<int64_t>(), 3);
+  int64_t last_successes = 0;
+  double sparse = 0, shaped = 0, final_shaped = 0;
+  for (size_t i = 37; i < 40; ++i) {
+    last_successes += reports[i].success ? 1 : 0;
+    sparse += reports[i].sparse_return;
+    shaped += reports[i].shaped_return;
+    final_shaped += reports[i].final_shaped;
+  }
+  EXPECT_EQ(recent["successes"].get<int64_t>(), last_successes);
+  EXPECT_NEAR(recent["mean_sparse_return"].get<double>(), sparse / 3, 1e-5);
+  EXPECT_NEAR(recent["mean_shaped_return"].get<double>(), shaped / 3, 1e-5);
+  EXPECT_NEAR(recent["mean_final_shaped"].get<double>(), final_shaped / 3, 1e-5);
+  std::remove(summary.c_str());
 }
 
 }  // namespace

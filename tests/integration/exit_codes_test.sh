@@ -35,6 +35,14 @@ expect_exit2 "replay, unknown reward" "sparse | shaped" \
 expect_exit2 "actor, unknown reward" "sparse | shaped" "$build/actor/ddpgfd-actor" "${inproc[@]}" --reward dense
 expect_exit2 "train, unknown algo" "ddpgfd | bc" "$build/tools/ddpgfd" train --algo ppo --out "$tmp/run"
 expect_exit2 "demos, unknown task" "task" "$build/tools/ddpgfd" demos --task nosuch --count 1 --out "$tmp/d.lcmlog"
+# DDS Security: credentials are never overwritten; bad ones fail before any socket opens.
+mkdir -p "$tmp/creds" && touch "$tmp/creds/ca.pem"
+expect_exit2 "security init, non-empty directory" "exists and is not an empty directory" \
+  "$build/tools/ddpgfd" security init "$tmp/creds"
+expect_exit2 "replay, unknown DDS role" "'pilot' is not a role" \
+  "$build/replay_server/ddpgfd-replay" --obs_dim 2 --act_dim 2 --bus.dds_security "$tmp/creds" --bus.dds_role pilot
+expect_exit2 "train, missing credentials" "/no/such/credentials is not a directory" \
+  "$build/tools/ddpgfd" train --distributed --task slot --dds-security /no/such/credentials --out "$tmp/secure-run"
 # Issue 13's outside tester: outputs and periods are checked at start, not at the
 # first checkpoint or at shutdown, and no value overflows into a wrong message.
 touch "$tmp/a-file"

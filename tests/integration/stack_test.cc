@@ -252,36 +252,66 @@ std::vector<pid_t> ChildrenRunning(pid_t parent, const std::string& program) {
 
 // Issue 13: with both training actors killed the launcher once sat at 545 of
 // 3000 env steps for 90 s and exited 0. A dead actor now ends the run.
-TEST(StackLaunch, AnActorKilledEndsTheRunWithAnErrorNamingIt) {
-  const fs::path out = fs::temp_directory_path() / ("ddpgfd-launch-kill-" + std::to_string(getpid()));
-  fs::remove_all(out);
-  fs::create_directories(out);
-  ChildProcess train({kBin + "/tools/ddpgfd", "train", "--distributed", "--task", "slot", "--actors", "2",
-                      "--env-steps", "1000000", "--log-level", "warn", "--out", (out / "run").string()},
-                     (out / "train.log").string());
+// Starts `ddpgfd train --distributed` on slot (two actors, an evaluator) with
+// `extra` flags under `out`; returns the pid of the training actor with id 1
+// once it acts (-1 on a timeout).
+pid_t LaunchAndFindActorOne(const fs::path& out, std::unique_ptr<ChildProcess>* train,
+                            const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv{kBin + "/tools/ddpgfd", "train", "--distributed", "--task", "slot", "--actors", "2",
+                                "--env-steps", "1000000", "--log-level", "warn", "--out", (out / "run").string()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  *train = std::make_unique<ChildProcess>(argv, (out / "train.log").string());
   std::vector<pid_t> actors;
   const int64_t end = MonotonicNs() + 60'000'000'000;
   while (MonotonicNs() < end && actors.size() < 3) {  // two actors and the evaluator
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    actors = ChildrenRunning(train.pid(), "ddpgfd-actor");
+    actors = ChildrenRunning((*train)->pid(), "ddpgfd-actor");
   }
-  ASSERT_EQ(actors.size(), 3u);
-  ASSERT_TRUE(WaitForText((out / "run/logs/actor-1.log").string(), "acting with weights", 60000));
-  // The training actor with id 1: its command line says so.
-  pid_t victim = -1;
-  for (pid_t p : actors) {
+  if (actors.size() != 3u || !WaitForText((out / "run/logs/actor-1.log").string(), "acting with weights", 60000)) return -1;
+  for (pid_t p : actors) {  // the training actor with id 1: its command line says so
     std::ifstream cmdline("/proc/" + std::to_string(p) + "/cmdline");
     std::string args((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
     std::replace(args.begin(), args.end(), '\0', ' ');
-    if (args.find("--actor_id 1 ") != std::string::npos && args.find("--eval") == std::string::npos) victim = p;
+    if (args.find("--actor_id 1 ") != std::string::npos && args.find("--eval") == std::string::npos) return p;
   }
+  return -1;
+}
+
+TEST(StackLaunch, AnActorKilledEndsTheRunWithAnErrorNamingIt) {
+  const fs::path out = fs::temp_directory_path() / ("ddpgfd-launch-kill-" + std::to_string(getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::unique_ptr<ChildProcess> train;
+  const pid_t victim = LaunchAndFindActorOne(out, &train);
   ASSERT_GT(victim, 0);
   ASSERT_EQ(kill(victim, SIGKILL), 0);
-  const auto status = train.Wait(60000);
+  const auto status = train->Wait(60000);
   ASSERT_TRUE(status.has_value()) << "the launcher went on without the actor";
   EXPECT_EQ(*status, 2);
   EXPECT_NE(Slurp((out / "train.log").string()).find("actor 1 exited with status 137"), std::string::npos)
       << Slurp((out / "train.log").string());
+  fs::remove_all(out);
+}
+
+// Issue 13: an actor that is alive but makes no progress (here SIGSTOPped)
+// once left the launcher waiting for steps that never came.
+TEST(StackLaunch, ASilentActorEndsTheRunWithAnErrorNamingIt) {
+  const fs::path out = fs::temp_directory_path() / ("ddpgfd-launch-stop-" + std::to_string(getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::unique_ptr<ChildProcess> train;
+  const pid_t victim = LaunchAndFindActorOne(out, &train, {"--actor-silence-s", "5"});
+  ASSERT_GT(victim, 0);
+  const int64_t stopped_ns = MonotonicNs();
+  ASSERT_EQ(kill(victim, SIGSTOP), 0);
+  const auto status = train->Wait(90000);
+  kill(victim, SIGKILL);  // if the launcher left it
+  ASSERT_TRUE(status.has_value()) << "the launcher waited for a stopped actor";
+  EXPECT_EQ(*status, 2);
+  const std::string log = Slurp((out / "train.log").string());
+  EXPECT_NE(log.find("actor 1 made no progress for 5 s"), std::string::npos) << log;
+  // Noticed after the 5 s without progress (plus a second's poll), not before.
+  EXPECT_GE(MonotonicNs() - stopped_ns, 5'000'000'000);
   fs::remove_all(out);
 }
 

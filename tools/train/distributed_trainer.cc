@@ -64,9 +64,6 @@ struct StackView {
   int64_t learner_step = 0, policy_version = -1;
   double updates_per_s = 0, replay_ratio = 0;
   int64_t replay_size = 0;
-  std::deque<ddpgfd_msgs::episode_report_t> eval_reports;  // newest last
-  int64_t eval_total = 0;
-  int64_t train_episodes = 0, train_successes = 0;
   // The robot actors (ids from RobotOptions::kFirstActorId): their steps, and
   // their noise-free episodes (success, robot minutes since the start).
   std::map<int32_t, int64_t> robot_steps;
@@ -96,6 +93,21 @@ struct StackView {
 bool IsRobotActor(int32_t id) { return id >= RobotOptions::kFirstActorId && id < 1000; }
 
 std::string ActorSummaryPath(const std::string& out, int id) { return out + "/logs/actor-" + std::to_string(id) + ".json"; }
+
+std::string EvaluatorSummaryPath(const std::string& out) { return out + "/logs/evaluator.json"; }
+
+// A JSON object a child wrote (atomically), or nullopt while there is none.
+std::optional<nlohmann::json> ReadChildJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return std::nullopt;
+  return j;
+}
+
+int64_t JsonCount(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j[key].is_number_integer() ? j[key].get<int64_t>() : 0;
+}
 
 // A number from a JSON file a child wrote; throws StartupError naming the file.
 int64_t ReadCount(const std::string& path, const char* key) {
@@ -155,6 +167,10 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   const auto start = std::chrono::steady_clock::now();
   const TrainConfig& c = config;
   fs::create_directories(c.out + "/logs");
+  // A reused OUT keeps no totals of an earlier run's children (progress reads them).
+  for (const auto& entry : fs::directory_iterator(c.out + "/logs")) {
+    if (entry.path().extension() == ".json") fs::remove(entry.path());
+  }
   auto env = sim::MakeEnvironment(c.task);
 
   TrainResult result;
@@ -240,22 +256,13 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   }));
   subs.push_back(bus.Subscribe<ddpgfd_msgs::episode_report_t>(bus::kEpisodeReport, [&](const ddpgfd_msgs::episode_report_t& r) {
     std::lock_guard lock(view.mutex);
-    if (IsRobotActor(r.actor_id)) {
-      ++view.robot_episodes;
-      view.robot_successes += r.success ? 1 : 0;
-      if (r.is_eval) {
-        view.robot_evals.emplace_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0,
-                                      r.success);
-      }
-      return;
-    }
+    // The robot's episodes only: the sim curve comes from the evaluator's own file.
+    if (!IsRobotActor(r.actor_id)) return;
+    ++view.robot_episodes;
+    view.robot_successes += r.success ? 1 : 0;
     if (r.is_eval) {
-      view.eval_reports.push_back(r);
-      ++view.eval_total;
-      while (view.eval_reports.size() > static_cast<size_t>(c.eval_episodes)) view.eval_reports.pop_front();
-    } else {
-      ++view.train_episodes;
-      view.train_successes += r.success ? 1 : 0;
+      view.robot_evals.emplace_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0,
+                                    r.success);
     }
   }));
 
@@ -295,7 +302,11 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     std::vector<std::string> a{actor_bin, "--task", c.task, "--reward", reward, "--actor_id", std::to_string(id),
                                "--seed", std::to_string(c.seed), "--noise", Str(c.noise), "--n_step", n_step,
                                "--gamma", gamma};
-    if (eval) a.insert(a.end(), {"--eval", "true"});
+    // The evaluator's file holds its last eval_episodes outcomes: the curve's points.
+    if (eval) {
+      a.insert(a.end(), {"--eval", "true", "--eval_episodes", std::to_string(c.eval_episodes), "--summary_out",
+                         EvaluatorSummaryPath(c.out)});
+    }
     // Training sim actors stop on their own at their share of the budget and
     // say what they did in a file: the run's length and its summary come
     // from the launcher's own children, not from telemetry anyone on the bus
@@ -360,22 +371,27 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
 
   // Watch: progress once a second, curve points every eval_every env steps.
   int64_t next_point = 0;
-  auto point = [&](int64_t step) {
-    std::lock_guard lock(view.mutex);
+  // The curve: the evaluator's last eval_episodes outcomes, from its own file.
+  auto evaluation = [&] {
     CurvePoint p;
+    const auto j = ReadChildJson(EvaluatorSummaryPath(c.out));
+    if (!j || !j->contains("recent") || !(*j)["recent"].is_object()) return std::make_pair(p, int64_t{0});
+    const nlohmann::json& r = (*j)["recent"];
+    if (const int64_t n = JsonCount(r, "episodes"); n > 0) {
+      p.success_rate = static_cast<double>(JsonCount(r, "successes")) / static_cast<double>(n);
+      p.mean_return = r.value(c.reward == core::RewardKind::kSparse ? "mean_sparse_return" : "mean_shaped_return", 0.0);
+      p.mean_shaped = r.value("mean_final_shaped", 0.0);
+    }
+    return std::make_pair(p, JsonCount(*j, "episodes"));
+  };
+  auto point = [&](int64_t step) {
+    CurvePoint p = evaluation().first;
     p.env_step = step;
-    for (const auto& r : view.eval_reports) {
-      p.success_rate += r.success ? 1.0 : 0.0;
-      p.mean_return += c.reward == core::RewardKind::kSparse ? r.sparse_return : r.shaped_return;
-      p.mean_shaped += r.final_shaped;
-    }
-    if (const auto n = static_cast<double>(view.eval_reports.size()); n > 0) {
-      p.success_rate /= n;
-      p.mean_return /= n;
-      p.mean_shaped /= n;
-    }
     result.curve.push_back(p);
   };
+  // Training sim actors' progress, from their --summary_out files.
+  std::vector<int64_t> file_steps(actors.size(), 0);
+  std::vector<std::chrono::steady_clock::time_point> moved(actors.size(), std::chrono::steady_clock::now());
   std::string failure;
   int gate_faults = 0, auto_clears = 0;
   int64_t last_fault_utime = 0;
@@ -404,9 +420,24 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
       const bool robot = i >= actors.size();
       ChildProcess& a = robot ? *robot_actors[i - actors.size()] : *actors[i];
       const auto status = a.Wait(0);
-      if (!status) continue;
-      if (!robot && !ro.enabled && *status == 0) {
+      if (status && !robot && !ro.enabled && *status == 0) {
         ++sim_done;
+        continue;
+      }
+      if (!status) {
+        if (robot || ro.enabled) continue;
+        // Alive: has it moved lately? (A stopped or wedged actor would hang the run.)
+        const auto j = ReadChildJson(ActorSummaryPath(c.out, static_cast<int>(i)));
+        const int64_t now_steps = std::clamp<int64_t>(j ? JsonCount(*j, "env_steps") : 0, 0, share);
+        const auto now = std::chrono::steady_clock::now();
+        if (now_steps != file_steps[i]) {
+          file_steps[i] = now_steps;
+          moved[i] = now;
+        } else if (now - moved[i] > std::chrono::duration<double>(options.actor_silence_s)) {
+          failure = "actor " + std::to_string(i) + " made no progress for " +
+                    std::to_string(static_cast<int>(options.actor_silence_s)) + " s (stuck at " +
+                    std::to_string(now_steps) + " env steps in " + ActorSummaryPath(c.out, static_cast<int>(i)) + ")";
+        }
         continue;
       }
       failure = (robot ? "robot actor " + std::to_string(i - actors.size()) : "actor " + std::to_string(i)) +
@@ -435,21 +466,25 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
       static const char* const kStates[] = {"HOLD", "OK", "AGENT_STALE", "FAULT"};
       gate_text = status && status->state >= 0 && status->state <= 3 ? kStates[status->state] : "?";
     }
-    int64_t steps;
+    int64_t steps = 0;
+    for (size_t i = 0; i < actors.size(); ++i) {
+      // A finished actor's file holds its last count.
+      const auto j = ReadChildJson(ActorSummaryPath(c.out, static_cast<int>(i)));
+      steps += std::clamp<int64_t>(j ? JsonCount(*j, "env_steps") : 0, 0, share);
+    }
+    const auto [eval_now, eval_total] = evaluation();
     char line[384];
     {
       std::lock_guard lock(view.mutex);
-      steps = ro.enabled ? view.RobotSteps() : view.EnvSteps();
-      int succ = 0;
-      for (const auto& r : view.eval_reports) succ += r.success ? 1 : 0;
+      if (ro.enabled) steps = view.RobotSteps();
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::snprintf(line, sizeof(line),
                     "env steps %7ld/%ld  updates %8ld  replay ratio %5.1f  size %7ld  eval success %5.1f%% (%ld episodes)  "
                     "weights v%ld  %.0fs",
                     static_cast<long>(steps), static_cast<long>(c.env_steps), static_cast<long>(view.learner_step),
                     view.replay_ratio, static_cast<long>(view.replay_size),
-                    view.eval_reports.empty() ? 0.0 : 100.0 * succ / static_cast<double>(view.eval_reports.size()),
-                    static_cast<long>(view.eval_total), static_cast<long>(view.policy_version), elapsed);
+                    100.0 * eval_now.success_rate, static_cast<long>(eval_total), static_cast<long>(view.policy_version),
+                    elapsed);
       if (ro.enabled) {
         const double robot = view.RobotSuccess(10);
         char more[192];

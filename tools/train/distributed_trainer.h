@@ -36,6 +36,9 @@ struct DistributedOptions {
   // directory, removed at the end; a directory made by `ddpgfd security
   // init`; or "off".
   std::string dds_security;
+  // A training sim actor whose env steps (in its --summary_out file) do not
+  // move for this long ends the run with an error naming it.
+  double actor_silence_s = 120;
   RobotOptions robot;
 };
 
