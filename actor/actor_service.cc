@@ -196,6 +196,11 @@ int64_t ActorService::NewStreamId() {
   return static_cast<int64_t>(bits >> 1) | 1;
 }
 
+int64_t ActorService::acked_through() const {
+  MutexLock lock(mutex_);
+  return acked_through_;
+}
+
 int64_t ActorService::policy_version() const {
   MutexLock lock(mutex_);
   return policy_ ? policy_->version : -2;
@@ -345,7 +350,7 @@ void ActorService::WriteSummary() const {
                                  {"successes", successes_},           {"aborted_episodes", aborted_episodes_},
                                  {"batches", batches_sent()},         {"policy_version", policy_version()},
                                  {"dropped_batches", dropped_batches()}, {"refused_messages", refused_messages()},
-                                 {"recent", recent}};
+                                 {"acked_through", acked_through()}, {"recent", recent}};
   try {
     WriteFileAtomically(config_.summary_out, totals.dump(2) + "\n");
   } catch (const std::runtime_error& e) {

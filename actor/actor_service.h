@@ -94,6 +94,7 @@ class ActorService {
   int64_t refused_messages() const EXCLUDES(mutex_);  // weights and acks refused (see actor_stats_t)
   int64_t unacked_bytes() const EXCLUDES(mutex_);
   int64_t policy_version() const EXCLUDES(mutex_);
+  int64_t acked_through() const EXCLUDES(mutex_);  // the newest seq the replay server acknowledged (-1: none)
   // Writes config.summary_out (if set), atomically: the totals above and
   // "recent", the outcomes of the last eval_episodes episodes. Run() writes
   // it with every ACTOR_STATS and at its end: the launcher reads its own

@@ -318,12 +318,26 @@ void LearnerService::Run() {
     }
   }
   PublishWeights();
-  Checkpoint();
-  if (!config_.policy_out.empty()) {
-    const nn::Mlp norm = normalizer_.AsNetwork();
-    nn::SaveNetworks(config_.policy_out, {{"normalizer", &norm, nullptr},
-                                          {"actor", &learner_.actor(), nullptr},
-                                          {"critic", &learner_.critic(), nullptr}});
+  // The last checkpoint and the policy file: a full disk may free up, so a
+  // failed write is reported and tried again (3 times, 1 s apart), then the
+  // learner stops with the error (exit 2), never a crash.
+  for (int attempt = 1;; ++attempt) {
+    try {
+      if (!config_.checkpoint_dir.empty()) {
+        SaveCheckpoint(config_.checkpoint_dir, learner_, normalizer_, {learner_.updates(), version_.load(), pretrained_});
+      }
+      if (!config_.policy_out.empty()) {
+        const nn::Mlp norm = normalizer_.AsNetwork();
+        nn::SaveNetworks(config_.policy_out, {{"normalizer", &norm, nullptr},
+                                              {"actor", &learner_.actor(), nullptr},
+                                              {"critic", &learner_.critic(), nullptr}});
+      }
+      return;
+    } catch (const std::exception& e) {
+      if (attempt == 3) throw StartupError(std::string("the final checkpoint or policy_out cannot be written: ") + e.what());
+      spdlog::error("final checkpoint / policy_out: {} (trying again in 1 s)", e.what());
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
   }
 }
 

@@ -26,8 +26,9 @@ int main(int argc, char** argv) {
     WaitForTerminationSignal();
     const auto c = service.counters();
     spdlog::info("stopping: stored {} batches ({} transitions), {} duplicates, {} refused ({} with another n or "
-                 "gamma), {} responses, {} sample requests refused (over max_pending_requests)",
+                 "gamma), {} responses, {} sample requests refused (over max_pending_requests), {} log syncs "
+                 "({} failed)",
                  c.batches_stored, c.transitions_stored, c.duplicate_batches, c.rejected_batches, c.mismatched_batches,
-                 c.responses, c.refused_requests);
+                 c.responses, c.refused_requests, c.log_syncs, c.sync_failures);
   });
 }

@@ -1,16 +1,57 @@
 // ReplayService, ingest thread: batches from actors are stored once per
-// (actor_id, stream_id, seq), in order, logged, and then acknowledged.
+// (actor_id, stream_id, seq), in order, logged, and then acknowledged --
+// with durable_acks, only after the log is synced to disk: group commit,
+// one fdatasync for every batch taken since the last, when no more are
+// waiting (or kMaxGroup were taken, or the rate limiter is about to hold
+// the next one).
 #include <spdlog/spdlog.h>
+
+#include <set>
 
 #include "replay_server/replay_service.h"
 
 namespace ddpgfd::replay {
 
+namespace {
+constexpr size_t kMaxGroup = 256;  // batches per fdatasync at most: acks wait no longer than that
+}  // namespace
+
 void ReplayService::IngestLoop() {
   std::vector<Transition> transitions;
   std::vector<ReplayKey> keys;
+  const bool durable = log_ && config_.durable_acks;
+  std::set<StreamKey> unsynced;  // streams with batches logged but not yet synced (durable only)
+  size_t group = 0;              // batches taken since the last sync
+  bool commit_now = false;
+  std::vector<ddpgfd_msgs::transition_ack_t> acks;
+  int64_t failed_syncs_said = 0;
   MutexLock lock(mutex_);
   while (true) {
+    if (!unsynced.empty() && (commit_now || stop_ || pending_batches_.empty() || group >= kMaxGroup)) {
+      lock.Unlock();
+      const Status synced = log_->Sync();
+      if (synced.ok()) CompactLog();
+      lock.Lock();
+      acks.clear();
+      if (synced.ok()) {
+        counters_.log_syncs++;
+        for (const StreamKey& s : unsynced) {
+          durable_seq_[s] = next_seq_[s];
+          acks.push_back(MakeAck(s));
+        }
+      } else if (counters_.sync_failures++ == failed_syncs_said) {
+        spdlog::error("{}; {} batches are not acknowledged until a sync succeeds (the actors resend)", synced.message(),
+                      group);
+      }
+      if (synced.ok()) failed_syncs_said = counters_.sync_failures;
+      unsynced.clear();
+      group = 0;
+      commit_now = false;
+      lock.Unlock();
+      for (const auto& ack : acks) PublishAck(ack);
+      lock.Lock();
+      continue;
+    }
     while (!stop_ && pending_batches_.empty()) lock.Wait(ingest_wake_);
     if (stop_) return;
     ddpgfd_msgs::transition_batch_t batch = std::move(pending_batches_.front());
@@ -33,6 +74,11 @@ void ReplayService::IngestLoop() {
     const int64_t expected = next;
     if (batch.seq < expected) {
       counters_.duplicate_batches++;
+      if (durable) {  // acknowledged again once what it is acknowledged with is on disk
+        unsynced.insert(stream);
+        ++group;
+        continue;
+      }
       const ddpgfd_msgs::transition_ack_t ack = MakeAck(stream);
       lock.Unlock();
       PublishAck(ack);
@@ -53,6 +99,12 @@ void ReplayService::IngestLoop() {
     lock.Lock();
     if (converted.ok() && !batch.never_wait) {
       const auto n = static_cast<int64_t>(transitions.size());
+      if (!unsynced.empty() && !limiter_.CanInsert(n)) {
+        // The limiter will hold this one: first acknowledge those before it.
+        pending_batches_.push_front(std::move(batch));
+        commit_now = true;
+        continue;
+      }
       inserts_blocked_ = !limiter_.CanInsert(n);
       while (!stop_ && !limiter_.CanInsert(n)) lock.Wait(ingest_wake_);
       inserts_blocked_ = false;
@@ -63,6 +115,7 @@ void ReplayService::IngestLoop() {
     // acknowledged: a batch the log refused (disk full) is neither, and its
     // resend is stored once.
     const Status logged = log_ ? log_->Append(batch) : Status::Ok();
+    if (logged.ok() && log_ && !durable) CompactLog();
     keys.clear();
     if (logged.ok()) {
       for (const auto& t : transitions) keys.push_back(replay_->Add(t));
@@ -98,11 +151,28 @@ void ReplayService::IngestLoop() {
       if (converted.code() == Status::Code::kMismatch) counters_.mismatched_batches++;
     }
     next_seq_[stream] = batch.seq + 1;
-    const ddpgfd_msgs::transition_ack_t ack = MakeAck(stream);
     if (samples_blocked_) sample_wake_.notify_one();  // the sampler may go on
+    if (durable) {
+      unsynced.insert(stream);
+      ++group;
+      continue;
+    }
+    const ddpgfd_msgs::transition_ack_t ack = MakeAck(stream);
     lock.Unlock();
     PublishAck(ack);
     lock.Lock();
+  }
+}
+
+void ReplayService::CompactLog() {
+  const int64_t before = log_->size_bytes();
+  const StatusOr<bool> compacted =
+      log_->CompactIfLarge(config_.capacity, static_cast<int64_t>(config_.log_compact_min_mb * 1024 * 1024));
+  if (!compacted.ok()) {
+    spdlog::warn("{}", compacted.status().message());
+  } else if (*compacted) {
+    spdlog::info("compacted the transition log from {} to {} bytes (what the replay's {} agent transitions came from)",
+                 before, log_->size_bytes(), config_.capacity);
   }
 }
 

@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <filesystem>
+#include <map>
 #include <system_error>
 
 #include "common/error.h"
@@ -55,6 +57,7 @@ ReplayLog::ReplayLog(const std::string& path,
         }
         on_batch(batch);
         ++restored_batches_;
+        Index(e.offset, reader.offset() - e.offset, batch);
         end_ = reader.offset();
         next_number_ = e.number + 1;
         first = false;
@@ -86,7 +89,7 @@ ReplayLog::ReplayLog(const std::string& path,
     fs::create_directories(fs::path(path).parent_path(), ec);
     if (ec) throw StartupError("replay log: cannot create the directory of " + path + ": " + ec.message());
   }
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw StartupError("replay log: cannot open " + path + " for appending: " + ErrnoText(errno));
   last_sync_ms_ = NowMs();
 }
@@ -120,11 +123,115 @@ Status ReplayLog::Append(const ddpgfd_msgs::transition_batch_t& batch) {
     }
     done += static_cast<size_t>(n);
   }
+  Index(end_, static_cast<int64_t>(event_.size()), batch);
   end_ += static_cast<int64_t>(event_.size());
   ++next_number_;
-  if (const int64_t now = NowMs(); now - last_sync_ms_ >= sync_interval_ms_) {
-    fdatasync(fd_);
-    last_sync_ms_ = now;
+  // The periodic sync (without durable acks) only narrows the power-loss
+  // window: the batch is written either way, and acknowledged.
+  if (const int64_t now = NowMs(); sync_interval_ms_ > 0 && now - last_sync_ms_ >= sync_interval_ms_) (void)Sync();
+  return Status::Ok();
+}
+
+void ReplayLog::Index(int64_t offset, int64_t bytes, const ddpgfd_msgs::transition_batch_t& batch) {
+  entries_.push_back({offset, bytes, batch.num_transitions, batch.actor_id, batch.stream_id, batch.seq});
+}
+
+StatusOr<bool> ReplayLog::CompactIfLarge(int64_t keep_transitions, int64_t min_bytes) {
+  if (end_ < min_bytes || end_ < next_check_ || entries_.empty()) return false;
+  // Scanning is O(kept events): not again until the file has grown by an eighth.
+  next_check_ = end_ + std::max<int64_t>(end_ / 8, 1 << 16);
+  // The newest events holding keep_transitions: [first, end).
+  size_t first = entries_.size();
+  int64_t held = 0;
+  while (first > 0 && held < keep_transitions) held += entries_[--first].transitions;
+  const int64_t from = entries_[first].offset;
+  if (first == 0 || from < end_ - from) return false;  // the old part is not yet the larger
+  // Streams with nothing left among them keep their last seq in an empty batch.
+  std::map<std::pair<int32_t, int64_t>, int64_t> last_seq;
+  for (size_t i = 0; i < first; ++i) {
+    const Entry& e = entries_[i];
+    int64_t& seq = last_seq.try_emplace({e.actor_id, e.stream_id}, e.seq).first->second;
+    seq = std::max(seq, e.seq);
+  }
+  for (size_t i = first; i < entries_.size(); ++i) last_seq.erase({entries_[i].actor_id, entries_[i].stream_id});
+
+  const std::string tmp = path_ + ".tmp";
+  const int out = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out < 0) return Status::Error(Status::Code::kIoError, "cannot compact " + path_ + ": " + ErrnoText(errno));
+  auto write_all = [out](const uint8_t* data, size_t size) {
+    while (size > 0) {
+      const ssize_t n = ::write(out, data, size);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return false;
+      data += n;
+      size -= static_cast<size_t>(n);
+    }
+    return true;
+  };
+  std::deque<Entry> kept;
+  int64_t offset = 0, number = 0;
+  bool ok = true;
+  for (const auto& [stream, seq] : last_seq) {
+    ddpgfd_msgs::transition_batch_t mark{};
+    mark.utime = NowUtime();
+    mark.actor_id = stream.first;
+    mark.stream_id = stream.second;
+    mark.seq = seq;
+    mark.first_unacked_seq = seq;
+    const int size = mark.getEncodedSize();
+    data_.resize(static_cast<size_t>(size));
+    mark.encode(data_.data(), 0, size);
+    event_.clear();
+    EncodeLcmEvent(number++, mark.utime, kChannel, data_.data(), size, &event_);
+    ok = ok && write_all(event_.data(), event_.size());
+    kept.push_back({offset, static_cast<int64_t>(event_.size()), 0, mark.actor_id, mark.stream_id, mark.seq});
+    offset += static_cast<int64_t>(event_.size());
+  }
+  // The newest events as they are (their LCM event numbers too).
+  std::vector<uint8_t> buffer(1 << 20);
+  for (int64_t at = from; ok && at < end_;) {
+    const ssize_t n = ::pread(fd_, buffer.data(), static_cast<size_t>(std::min<int64_t>(end_ - at, 1 << 20)), at);
+    if (n < 0 && errno == EINTR) continue;
+    ok = n > 0 && write_all(buffer.data(), static_cast<size_t>(n));
+    at += std::max<ssize_t>(n, 0);
+  }
+  for (size_t i = first; i < entries_.size(); ++i) {
+    Entry e = entries_[i];
+    e.offset = e.offset - from + offset;
+    kept.push_back(e);
+  }
+  const int err = errno;
+  ok = ok && fdatasync(out) == 0;
+  ::close(out);
+  if (ok) ok = ::rename(tmp.c_str(), path_.c_str()) == 0;
+  if (!ok) {
+    ::unlink(tmp.c_str());
+    return Status::Error(Status::Code::kIoError, "cannot compact " + path_ + ": " + ErrnoText(errno ? errno : err) +
+                                                     " (the log stays as it was)");
+  }
+  // The rename is durable once the directory is.
+  const std::string dir = std::filesystem::path(path_).parent_path().string();
+  if (const int d = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); d >= 0) {
+    fsync(d);
+    ::close(d);
+  }
+  const int reopened = ::open(path_.c_str(), O_RDWR | O_APPEND | O_CLOEXEC);
+  if (reopened < 0) {
+    return Status::Error(Status::Code::kIoError, "cannot reopen " + path_ + " after compacting: " + ErrnoText(errno));
+  }
+  ::close(fd_);
+  fd_ = reopened;
+  entries_ = std::move(kept);
+  end_ = offset + (end_ - from);
+  ++compactions_;
+  return true;
+}
+
+Status ReplayLog::Sync() {
+  last_sync_ms_ = NowMs();
+  ++syncs_;
+  if (fdatasync(fd_) != 0) {
+    return Status::Error(Status::Code::kIoError, "cannot sync " + path_ + " to disk: " + ErrnoText(errno));
   }
   return Status::Ok();
 }

@@ -31,6 +31,7 @@ void ReplayServiceConfig::Validate() const {
   if (!(max_abs_obs > 0.0 && max_abs_obs <= 1e30)) throw StartupError("max_abs_obs: use (0, 1e30]");
   if (!(max_abs_reward > 0.0 && max_abs_reward <= 1e30)) throw StartupError("max_abs_reward: use (0, 1e30]");
   if (!(max_priority > 0.0 && max_priority <= 1e30)) throw StartupError("max_priority: use (0, 1e30]");
+  if (!(log_compact_min_mb > 0.0 && log_compact_min_mb <= 1e6)) throw StartupError("log_compact_min_mb: use (0, 1e6]");
   if (max_pending_requests < 1 || max_pending_requests > 4096) throw StartupError("max_pending_requests: use [1, 4096]");
   if (max_pending_requests_per_learner < 1 || max_pending_requests_per_learner > max_pending_requests) {
     throw StartupError("max_pending_requests_per_learner: use [1, max_pending_requests]");
@@ -53,6 +54,11 @@ void RegisterReplayServiceConfig(ConfigRegistry& r, ReplayServiceConfig& c) {
   r.Add("rate_limiter.min_size", &c.rate_limiter.min_size, "agent transitions before the first training sample");
   r.Add("rate_limiter.tolerance", &c.rate_limiter.tolerance, "allowed relative deviation of the replay ratio");
   r.Add("data_dir", &c.data_dir, "persistence directory: transitions.lcmlog + priorities.snapshot (empty: none)");
+  r.Add("log_compact_min_mb", &c.log_compact_min_mb,
+        "compact transitions.lcmlog to the batches the replay still holds once it is this large (and over twice them)");
+  r.Add("durable_acks", &c.durable_acks,
+        "acknowledge batches only once the log is synced to disk (fdatasync per group of batches); false: once "
+        "written (survives kill -9, not power loss)");
   r.Add("snapshot_every_s", &c.snapshot_every_s, "seconds between priority snapshots");
   r.Add("stats_every_s", &c.stats_every_s, "seconds between REPLAY_STATS messages");
   r.Add("max_abs_obs", &c.max_abs_obs, "batches with an observation component beyond +-this are refused");
@@ -140,7 +146,8 @@ void ReplayService::LoadDemos() {
 void ReplayService::RestoreFromDisk() {
   if (config_.data_dir.empty()) return;
   const std::string log_path = config_.data_dir + "/transitions.lcmlog";
-  log_ = std::make_unique<ReplayLog>(log_path, [this](const ddpgfd_msgs::transition_batch_t& b) { Restore(b); });
+  log_ = std::make_unique<ReplayLog>(log_path, [this](const ddpgfd_msgs::transition_batch_t& b) { Restore(b); },
+                                     config_.durable_acks ? 0 : 1000);
   restored_batches_ = log_->restored_batches();
   MutexLock lock(mutex_);  // no other thread runs yet
   limiter_.Restore(limiter_.inserted());
@@ -203,6 +210,7 @@ Status ReplayService::WithinBounds(const Transition& t) const {
 void ReplayService::Restore(const ddpgfd_msgs::transition_batch_t& batch) {
   MutexLock lock(mutex_);
   next_seq_[{batch.actor_id, batch.stream_id}] = batch.seq + 1;
+  durable_seq_[{batch.actor_id, batch.stream_id}] = batch.seq + 1;  // read back from the disk
   std::vector<Transition> transitions;
   if (!Convert(batch, &transitions).ok()) return;  // logged as refused: its seq only
   for (const auto& t : transitions) replay_->Add(t);
@@ -263,7 +271,7 @@ ddpgfd_msgs::transition_ack_t ReplayService::MakeAck(const StreamKey& stream) {
   ack.seq = ack_seq_++;
   ack.actor_id = stream.actor_id;
   ack.stream_id = stream.stream_id;
-  ack.acked_seq = next_seq_[stream] - 1;
+  ack.acked_seq = (log_ && config_.durable_acks ? durable_seq_[stream] : next_seq_[stream]) - 1;
   ack.server_id = server_id_;
   return ack;
 }

@@ -38,6 +38,14 @@ struct ReplayServiceConfig {
   // Persistence: DIR/transitions.lcmlog (every ingested batch) and
   // DIR/priorities.snapshot (every snapshot_every_s). "" keeps nothing.
   std::string data_dir;
+  // Acknowledge a batch only once the transition log is synced to disk
+  // (fdatasync, one per group of batches taken together). false: acks once
+  // the kernel has the write (survives kill -9, not power loss) and a sync
+  // every second.
+  bool durable_acks = true;
+  // Bounded disk: transitions.lcmlog is compacted (ReplayLog::CompactIfLarge)
+  // to the batches still held once it is this large and more than twice them.
+  double log_compact_min_mb = 64;
   double snapshot_every_s = 10.0;
   double stats_every_s = 1.0;
   // Bounds on what others send (checked whoever sent it: the training bus is
@@ -76,6 +84,8 @@ struct ReplayServiceCounters {
   int64_t priority_updates = 0;
   int64_t log_failures = 0;          // appends the transition log refused (disk full): not stored, not acknowledged
   int64_t skipped_batches = 0;       // seqs an actor no longer held (first_unacked_seq): they can never arrive
+  int64_t log_syncs = 0;             // group commits: one fdatasync, then the group's acknowledgements
+  int64_t sync_failures = 0;         // fdatasync failed: the group's acknowledgements withheld (actors resend)
 };
 
 // The standalone prioritized replay (DESIGN.md): demonstrations loaded at
@@ -113,6 +123,7 @@ class ReplayService {
   void OnRequest(const ddpgfd_msgs::sample_request_t& request) EXCLUDES(mutex_);
   void OnPriorities(const ddpgfd_msgs::priority_update_t& update) EXCLUDES(mutex_);
   void IngestLoop() EXCLUDES(mutex_);
+  void CompactLog() EXCLUDES(mutex_);  // ingest thread
   void SampleLoop() EXCLUDES(mutex_);
   void StatsLoop() EXCLUDES(mutex_);
   // Validates and converts (sizes, finiteness, this server's n and gamma, no
@@ -144,6 +155,9 @@ class ReplayService {
   std::deque<ddpgfd_msgs::transition_batch_t> pending_batches_ GUARDED_BY(mutex_);
   std::deque<ddpgfd_msgs::sample_request_t> pending_requests_ GUARDED_BY(mutex_);
   std::map<StreamKey, int64_t> next_seq_ GUARDED_BY(mutex_);  // per stream
+  // With durable_acks: per stream, the next seq not yet synced to disk; what
+  // acknowledgements say (ingest and re-acks alike).
+  std::map<StreamKey, int64_t> durable_seq_ GUARDED_BY(mutex_);
   ReplayServiceCounters counters_ GUARDED_BY(mutex_);
   int64_t logged_failures_ GUARDED_BY(mutex_) = 0;  // log_failures when the log last took a batch
   bool inserts_blocked_ GUARDED_BY(mutex_) = false;

@@ -89,6 +89,9 @@ add_test(NAME lcm_spy_robot_types_test
 set_tests_properties(lcm_spy_robot_types_test PROPERTIES LABELS safety TIMEOUT 120)
 
 # Start-up failures of every main: exit 2 and a line naming the cause.
+add_test(NAME full_disk_test COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run
+         ${PROJECT_SOURCE_DIR}/tests/integration/full_disk_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(full_disk_test PROPERTIES TIMEOUT 300 LABELS "integration;netns")
 add_test(NAME exit_codes_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/exit_codes_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(exit_codes_test PROPERTIES TIMEOUT 300 LABELS integration)
 
@@ -101,6 +104,7 @@ ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
 ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.cc DEPS ddpgfd::replay)
 ddpgfd_add_test(actor_service_test SOURCES actor/actor_service_test.cc DEPS ddpgfd::actor_service LABELS sim)
 ddpgfd_add_test(replay_persistence_test SOURCES replay/replay_persistence_test.cc DEPS ddpgfd::replay_service)
+ddpgfd_add_test(durable_acks_test SOURCES replay/durable_acks_test.cc DEPS ddpgfd::replay_service ddpgfd::msgs)
 ddpgfd_add_test(same_data_test SOURCES replay/same_data_test.cc DEPS ddpgfd::replay ddpgfd::msgs)
 ddpgfd_add_test(replay_service_test SOURCES replay/replay_service_test.cc DEPS ddpgfd::replay_service ddpgfd::learner_service)
 ddpgfd_add_test(nstep_test SOURCES core/nstep_test.cc DEPS ddpgfd::core)

@@ -8,7 +8,8 @@
 //     the run, every process presenting its role's certificate).
 //  2. Replay ingest (agent transitions stored per second) and sampled items
 //     per second with 1, 4 and 16 slot actors and a learner, no rate limit,
-//     without and with DDS Security.
+//     the server persisting (acks after fdatasync, group commit); without and
+//     with DDS Security, and without durable acks.
 //  3. Sampled items per second, and the median time from an actor sending a
 //     transition to its first sampling (REPLAY_STATS).
 // The last line of stdout is one JSON object.
@@ -215,12 +216,22 @@ int main(int argc, char** argv) {
   }
 
   // 2. Ingest and sampling with 1, 4 and 16 slot actors, a learner, no rate limit.
+  // Variants side by side: without / with DDS Security (durable acks, the
+  // default), and without durable acks (no fdatasync before an ack).
+  struct Variant {
+    bool on;
+    bool durable;
+    std::string prefix;
+  };
+  const std::vector<Variant> variants{{false, true, ""}, {true, true, "secure_"}, {false, false, "nondurable_"}};
   for (int n : actor_counts) {
-   for (const bool on : {false, true}) {
+   for (const Variant& v : variants) {
+    const bool on = v.on;
     std::vector<std::unique_ptr<ChildProcess>> procs;
     procs.push_back(std::make_unique<ChildProcess>(
         secure({replay_bin, "--obs_dim", "2", "--act_dim", "2", "--rate_limiter.replay_ratio", "0",
-                "--rate_limiter.min_size", "1000", "--log_level", "warn"},
+                "--rate_limiter.min_size", "1000", "--log_level", "warn", "--durable_acks", v.durable ? "true" : "false",
+                "--data_dir", (dir / ("replay-ingest-" + v.prefix + std::to_string(n))).string()},
                on, "replay"),
         (dir / "replay-ingest.log").string()));
     procs.push_back(std::make_unique<ChildProcess>(
@@ -248,11 +259,10 @@ int main(int argc, char** argv) {
       ingest = static_cast<double>(r.back().inserted_total - r.front().inserted_total) / dt;
       sampled = static_cast<double>(r.back().sampled_total - r.front().sampled_total) / dt;
     }
-    const std::string prefix = on ? "secure_" : "";
-    result[prefix + "ingest_transitions_per_s_" + std::to_string(n)] = ingest;
-    result[prefix + "sampled_items_per_s_" + std::to_string(n)] = sampled;
+    result[v.prefix + "ingest_transitions_per_s_" + std::to_string(n)] = ingest;
+    result[v.prefix + "sampled_items_per_s_" + std::to_string(n)] = sampled;
     std::fprintf(stderr, "%2d actor(s)%s: %.0f transitions/s stored, %.0f items/s sampled\n", n,
-                 on ? " (DDS Security)" : "", ingest, sampled);
+                 on ? " (DDS Security)" : v.durable ? "" : " (no fdatasync before acks)", ingest, sampled);
    }
   }
   fs::remove_all(dir);

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <tuple>
+#include <vector>
 
 #include "common/error.h"
 #include "common/lcm_event_log.h"
@@ -235,6 +237,47 @@ TEST(ReplayLog, AFailedAppendIsCutBackAndLoggingResumesWhenThereIsSpace) {
   EXPECT_EQ(log->torn_bytes(), 0);
   EXPECT_EQ(log->damaged_regions(), 0);
   holder.reset();
+  fs::remove_all(dir);
+}
+
+// Bounded disk (issue 13, item 7): the log keeps what the replay still
+// holds, and a stream with nothing left keeps its last seq.
+TEST(ReplayLog, CompactionKeepsTheNewestBatchesAndEveryStreamsLastSeq) {
+  const fs::path dir = fs::temp_directory_path() / ("replay-log-compact-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string path = (dir / "transitions.lcmlog").string();
+  int64_t full_size = 0;
+  {
+    ReplayLog log(path, [](const auto&) {});
+    // Actor 1: seqs 0..9 first; then actor 2: seqs 0..29; 10 transitions each.
+    for (int64_t seq = 0; seq < 10; ++seq) ASSERT_TRUE(log.Append(Batch(1, seq, 10)).ok());
+    for (int64_t seq = 0; seq < 30; ++seq) ASSERT_TRUE(log.Append(Batch(2, seq, 10)).ok());
+    full_size = static_cast<int64_t>(fs::file_size(path));
+    // Not yet at min_bytes: nothing happens.
+    auto not_yet = log.CompactIfLarge(100, full_size + 1);
+    ASSERT_TRUE(not_yet.ok());
+    EXPECT_FALSE(*not_yet);
+    // The replay holds 100 transitions: the newest 10 batches of actor 2 (seqs 20..29).
+    auto done = log.CompactIfLarge(100, 1);
+    ASSERT_TRUE(done.ok()) << done.status().message();
+    EXPECT_TRUE(*done);
+    EXPECT_EQ(log.compactions(), 1);
+    EXPECT_EQ(log.size_bytes(), static_cast<int64_t>(fs::file_size(path)));
+    // Logging goes on after it.
+    ASSERT_TRUE(log.Append(Batch(2, 30, 10)).ok());
+  }
+  // 10 + 1 batches of ~40 plus one empty one: about a third of the 40 written.
+  EXPECT_LT(static_cast<int64_t>(fs::file_size(path)), full_size / 3);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  std::vector<std::tuple<int32_t, int64_t, int32_t>> restored;  // actor, seq, transitions
+  ReplayLog reopened(path, [&](const ddpgfd_msgs::transition_batch_t& b) {
+    restored.emplace_back(b.actor_id, b.seq, b.num_transitions);
+  });
+  std::vector<std::tuple<int32_t, int64_t, int32_t>> expected{{1, 9, 0}};  // actor 1: only where it was
+  for (int64_t seq = 20; seq <= 30; ++seq) expected.emplace_back(2, seq, 10);
+  EXPECT_EQ(restored, expected);
+  EXPECT_EQ(reopened.damaged_regions(), 0);
+  EXPECT_EQ(reopened.torn_bytes(), 0);
   fs::remove_all(dir);
 }
 
