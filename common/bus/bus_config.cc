@@ -28,7 +28,8 @@ std::string EffectiveDdsConfig(const BusConfig& config) {
   if (config.dds_security.empty()) return config.dds_config;
   std::string base = config.dds_config;
   if (base.empty()) {
-    const char* env = std::getenv("CYCLONEDDS_URI");
+    // Read once at start-up, before threads that could set the environment.
+    const char* env = std::getenv("CYCLONEDDS_URI");  // NOLINT(concurrency-mt-unsafe)
     base = env ? env : "";
   }
   const std::string security = DdsSecurityConfig(config.dds_security, config.dds_role, config.dds_security_plugins);

@@ -18,8 +18,9 @@ namespace fs = std::filesystem;
 namespace {
 
 // The six training topics, for the roles that only watch.
-const std::vector<std::string_view> kTrainingTopics{"TRANSITIONS",     "TRANSITION_ACK", "SAMPLE_REQUEST",
-                                                    "SAMPLE_RESPONSE", "PRIORITY_UPDATE", "POLICY_WEIGHTS"};
+std::vector<std::string_view> TrainingTopics() {
+  return {"TRANSITIONS", "TRANSITION_ACK", "SAMPLE_REQUEST", "SAMPLE_RESPONSE", "PRIORITY_UPDATE", "POLICY_WEIGHTS"};
+}
 
 std::string TopicList(const std::vector<std::string_view>& topics) {
   std::string xml = "<topics>";
@@ -47,11 +48,11 @@ const std::vector<RolePermissions>& DdsRoles() {
       // An evaluator inserts nothing: it only needs the weights.
       {"evaluator", {}, {"POLICY_WEIGHTS"}},
       // The mirror copies DDS traffic onto LCM for lcm-spy and lcm-logger.
-      {"mirror", {}, kTrainingTopics},
+      {"mirror", {}, TrainingTopics()},
       // Inspection and the bus benchmark: read everything, write only the benchmark's topic.
       {"tools", {"BENCH_DDS"}, [] {
-         auto t = kTrainingTopics;
-         t.push_back("BENCH_DDS");
+         auto t = TrainingTopics();
+         t.emplace_back("BENCH_DDS");
          return t;
        }()},
   };
@@ -108,8 +109,11 @@ std::string PermissionsXml(const std::string& not_before, const std::string& not
   for (const RolePermissions& r : DdsRoles()) {
     xml += "    <grant name=\"ddpgfd_" + std::string(r.role) + "\">\n";
     xml += "      <subject_name>" + DdsSubjectName(r.role) + "</subject_name>\n";
-    xml += "      <validity><not_before>" + not_before + "</not_before><not_after>" + not_after +
-           "</not_after></validity>\n";
+    xml += "      <validity><not_before>";
+    xml += not_before;
+    xml += "</not_before><not_after>";
+    xml += not_after;
+    xml += "</not_after></validity>\n";
     xml += "      <allow_rule>\n        <domains><id_range><min>0</min><max>230</max></id_range></domains>\n";
     if (!r.publish.empty()) xml += "        <publish>" + TopicList(r.publish) + "</publish>\n";
     if (!r.subscribe.empty()) xml += "        <subscribe>" + TopicList(r.subscribe) + "</subscribe>\n";
@@ -145,11 +149,11 @@ std::string DdsSecurityConfig(const std::string& dir, const std::string& role, c
                 "the Cyclone DDS Security plugin (bus.dds_security_plugins)");
   }
   auto library = [&](const std::string& name, const std::string& init, const std::string& fini) {
-    return "<Library path=\"" + (fs::path(plugin_dir) / ("libdds_security_" + name + ".so")).string() +
-           "\" initFunction=\"" + init + "\" finalizeFunction=\"" + fini + "\"/>";
+    return R"(<Library path=")" + (fs::path(plugin_dir) / ("libdds_security_" + name + ".so")).string() +
+           R"(" initFunction=")" + init + R"(" finalizeFunction=")" + fini + R"("/>)";
   };
   auto file = [](const fs::path& p) { return "file:" + p.string(); };
-  return "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\"><Security><Authentication>" +
+  return R"(<CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any"><Security><Authentication>)" +
          library("auth", "init_authentication", "finalize_authentication") + "<IdentityCertificate>" + file(cert) +
          "</IdentityCertificate><IdentityCA>" + file(ca) + "</IdentityCA><PrivateKey>" + file(key) +
          "</PrivateKey></Authentication><AccessControl>" +

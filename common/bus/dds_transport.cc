@@ -8,6 +8,7 @@
 #include <map>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "common/error.h"
@@ -193,8 +194,8 @@ void ReleaseDomain(int32_t domain_id) {
 
 }  // namespace
 
-DdsTransport::DdsTransport(int32_t domain_id, const std::string& config, const std::string& security_role)
-    : security_role_(security_role), domain_id_(domain_id) {
+DdsTransport::DdsTransport(int32_t domain_id, const std::string& config, std::string security_role)
+    : security_role_(std::move(security_role)), domain_id_(domain_id) {
   owns_domain_ = !config.empty() && AcquireDomain(domain_id, config);
   participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), nullptr, nullptr);
   if (participant_ < 0) {

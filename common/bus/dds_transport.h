@@ -19,7 +19,7 @@ class DdsTransport final : public Transport {
   // `config`: Cyclone XML or file:// URIs, comma-separated (EffectiveDdsConfig);
   // empty: CYCLONEDDS_URI / defaults; `security_role`: the
   // DDS Security role it presents, empty without security (for messages).
-  DdsTransport(int32_t domain_id, const std::string& config, const std::string& security_role = "");  // throws StartupError
+  DdsTransport(int32_t domain_id, const std::string& config, std::string security_role = "");  // throws StartupError
   ~DdsTransport() override;
   DdsTransport(const DdsTransport&) = delete;
   DdsTransport& operator=(const DdsTransport&) = delete;

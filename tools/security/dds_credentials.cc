@@ -24,7 +24,7 @@ namespace {
 
 std::string FindOpenssl(const std::string& configured) {
   if (!configured.empty()) return configured;
-  const char* path = std::getenv("PATH");
+  const char* path = std::getenv("PATH");  // NOLINT(concurrency-mt-unsafe): nothing here sets the environment
   std::stringstream dirs(path ? path : "/usr/bin:/bin");
   for (std::string d; std::getline(dirs, d, ':');) {
     const fs::path candidate = fs::path(d.empty() ? "." : d) / "openssl";
@@ -133,7 +133,7 @@ void MakeDdsCredentials(const std::string& dir_name, const CredentialsOptions& o
 }
 
 TemporaryCredentials::TemporaryCredentials() {
-  const char* tmp = std::getenv("TMPDIR");
+  const char* tmp = std::getenv("TMPDIR");  // NOLINT(concurrency-mt-unsafe): nothing here sets the environment
   std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/ddpgfd-security-XXXXXX";
   if (::mkdtemp(pattern.data()) == nullptr) throw StartupError("security: cannot make a directory under " + pattern);
   dir_ = pattern;
