@@ -223,6 +223,7 @@ StatusOr<bool> ReplayLog::CompactIfLarge(int64_t keep_transitions, int64_t min_b
   fd_ = reopened;
   entries_ = std::move(kept);
   end_ = offset + (end_ - from);
+  next_check_ = end_ + std::max<int64_t>(end_ / 8, 1 << 16);  // from the new size, or the bound drifts up
   ++compactions_;
   return true;
 }

@@ -39,7 +39,7 @@ foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinToleranc
         Stack.LearnerKilledResumesAndVersionsNeverGoBack
         Stack.LateActorGetsTheWeightsWithinASecond Stack.MalformedMessagesAreDroppedAndCounted
         Stack.SeveralMinibatchesPerRequest StackLaunch.AnActorKilledEndsTheRunWithAnErrorNamingIt
-        StackLaunch.ASilentActorEndsTheRunWithAnErrorNamingIt)
+        StackLaunch.ASilentActorEndsTheRunWithAnErrorNamingIt StackLaunch.TheEvaluatorKilledEndsTheRunWithAnErrorNamingIt)
   add_test(NAME stack_test.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run $<TARGET_FILE:stack_test> --gtest_filter=${case})
   set_tests_properties(stack_test.${case} PROPERTIES TIMEOUT 420 LABELS "integration;netns")
@@ -92,6 +92,9 @@ set_tests_properties(lcm_spy_robot_types_test PROPERTIES LABELS safety TIMEOUT 1
 add_test(NAME full_disk_test COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run
          ${PROJECT_SOURCE_DIR}/tests/integration/full_disk_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(full_disk_test PROPERTIES TIMEOUT 300 LABELS "integration;netns")
+add_test(NAME log_bounded_test COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run
+         ${PROJECT_SOURCE_DIR}/tests/integration/log_bounded_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(log_bounded_test PROPERTIES TIMEOUT 300 LABELS "integration;netns")
 add_test(NAME exit_codes_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/exit_codes_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(exit_codes_test PROPERTIES TIMEOUT 300 LABELS integration)
 

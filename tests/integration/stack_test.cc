@@ -254,9 +254,9 @@ std::vector<pid_t> ChildrenRunning(pid_t parent, const std::string& program) {
 // 3000 env steps for 90 s and exited 0. A dead actor now ends the run.
 // Starts `ddpgfd train --distributed` on slot (two actors, an evaluator) with
 // `extra` flags under `out`; returns the pid of the training actor with id 1
-// once it acts (-1 on a timeout).
+// (or of the evaluator) once it acts (-1 on a timeout).
 pid_t LaunchAndFindActorOne(const fs::path& out, std::unique_ptr<ChildProcess>* train,
-                            const std::vector<std::string>& extra = {}) {
+                            const std::vector<std::string>& extra = {}, bool evaluator = false) {
   std::vector<std::string> argv{kBin + "/tools/ddpgfd", "train", "--distributed", "--task", "slot", "--actors", "2",
                                 "--env-steps", "1000000", "--log-level", "warn", "--out", (out / "run").string()};
   argv.insert(argv.end(), extra.begin(), extra.end());
@@ -272,7 +272,8 @@ pid_t LaunchAndFindActorOne(const fs::path& out, std::unique_ptr<ChildProcess>* 
     std::ifstream cmdline("/proc/" + std::to_string(p) + "/cmdline");
     std::string args((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
     std::replace(args.begin(), args.end(), '\0', ' ');
-    if (args.find("--actor_id 1 ") != std::string::npos && args.find("--eval") == std::string::npos) return p;
+    const bool is_evaluator = args.find("--eval true") != std::string::npos;
+    if (evaluator ? is_evaluator : args.find("--actor_id 1 ") != std::string::npos && !is_evaluator) return p;
   }
   return -1;
 }
@@ -289,6 +290,22 @@ TEST(StackLaunch, AnActorKilledEndsTheRunWithAnErrorNamingIt) {
   ASSERT_TRUE(status.has_value()) << "the launcher went on without the actor";
   EXPECT_EQ(*status, 2);
   EXPECT_NE(Slurp((out / "train.log").string()).find("actor 1 exited with status 137"), std::string::npos)
+      << Slurp((out / "train.log").string());
+  fs::remove_all(out);
+}
+
+TEST(StackLaunch, TheEvaluatorKilledEndsTheRunWithAnErrorNamingIt) {
+  const fs::path out = fs::temp_directory_path() / ("ddpgfd-launch-kill-eval-" + std::to_string(getpid()));
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::unique_ptr<ChildProcess> train;
+  const pid_t victim = LaunchAndFindActorOne(out, &train, {}, /*evaluator=*/true);
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  const auto status = train->Wait(60000);
+  ASSERT_TRUE(status.has_value()) << "the launcher went on without its evaluator (and its curve)";
+  EXPECT_EQ(*status, 2);
+  EXPECT_NE(Slurp((out / "train.log").string()).find("the evaluator exited with status 137"), std::string::npos)
       << Slurp((out / "train.log").string());
   fs::remove_all(out);
 }

@@ -404,13 +404,14 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   sigaction(SIGTERM, &on_interrupt, &old_term);
   while (!g_interrupted) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
-    for (auto* child : {replay.get(), learner.get(), driver.get(), gate.get()}) {
-      if (g_interrupted || child == nullptr) break;  // they may be stopping on the terminal's Ctrl-C
-      if (auto status = child->Wait(0)) {
-        failure = (child == replay.get() ? "ddpgfd-replay" : child == learner.get() ? "ddpgfd-learner"
-                   : child == driver.get() ? "ddpgfd-driver" : "ddpgfd-safety") +
-                  std::string(" exited with status ") + std::to_string(*status);
-      }
+    // Every other child must live as long as the run (the evaluator too: it draws the curve).
+    const std::vector<std::pair<ChildProcess*, const char*>> services{
+        {replay.get(), "ddpgfd-replay"}, {learner.get(), "ddpgfd-learner"}, {driver.get(), "ddpgfd-driver"},
+        {gate.get(), "ddpgfd-safety"},   {evaluator.get(), "the evaluator"}, {mirror.get(), "ddpgfd-mirror"}};
+    for (const auto& [child, name] : services) {
+      if (g_interrupted) break;  // they may be stopping on the terminal's Ctrl-C
+      if (child == nullptr) continue;
+      if (auto status = child->Wait(0)) failure = std::string(name) + " exited with status " + std::to_string(*status);
     }
     // The actors too: a training sim actor that exits 0 has done its share; any
     // other exit (a crash, kill -9) ends the run with a non-zero status and
