@@ -58,7 +58,32 @@ struct AckWatch {
     MutexLock lock(mutex);
     return highest;
   }
+  bus::Subscription Watch(bus::Bus& bus) {
+    return bus.Subscribe<ddpgfd_msgs::transition_ack_t>(bus::kTransitionAck, [this](const ddpgfd_msgs::transition_ack_t& a) {
+      if (a.actor_id != 7 || a.stream_id != 99) return;
+      MutexLock lock(mutex);
+      highest = std::max(highest, a.acked_seq);
+    });
+  }
 };
+
+bus::BusConfig InProcess() {
+  bus::BusConfig c;
+  c.transport = bus::TransportKind::kInProcess;
+  return c;
+}
+
+replay::ReplayServiceConfig ServerConfig(const fs::path& dir, bool durable) {
+  replay::ReplayServiceConfig c;
+  c.obs_dim = 3;
+  c.act_dim = 2;
+  c.n_step = 10;
+  c.gamma = 0.97;
+  c.rate_limiter.replay_ratio = 0;
+  c.data_dir = dir.string();
+  c.durable_acks = durable;
+  return c;
+}
 
 bool Eventually(const std::function<bool()>& pred, int ms = 3000) {
   for (int i = 0; i < ms / 10; ++i) {
@@ -72,24 +97,10 @@ TEST(DurableAcksTest, NothingIsAcknowledgedWhileTheLogCannotBeSynced) {
   const fs::path dir = fs::temp_directory_path() / ("ddpgfd-durable-acks-" + std::to_string(getpid()));
   for (const bool durable : {true, false}) {
     fs::remove_all(dir);
-    bus::BusConfig bc;
-    bc.transport = bus::TransportKind::kInProcess;
-    bus::Bus bus(bc);
+    bus::Bus bus(InProcess());
     AckWatch watch;
-    auto sub = bus.Subscribe<ddpgfd_msgs::transition_ack_t>(bus::kTransitionAck, [&](const ddpgfd_msgs::transition_ack_t& a) {
-      if (a.actor_id != 7 || a.stream_id != 99) return;
-      MutexLock lock(watch.mutex);
-      watch.highest = std::max(watch.highest, a.acked_seq);
-    });
-    replay::ReplayServiceConfig c;
-    c.obs_dim = 3;
-    c.act_dim = 2;
-    c.n_step = 10;
-    c.gamma = 0.97;
-    c.rate_limiter.replay_ratio = 0;
-    c.data_dir = dir.string();
-    c.durable_acks = durable;
-    replay::ReplayService server(bus, c);
+    const bus::Subscription sub = watch.Watch(bus);
+    replay::ReplayService server(bus, ServerConfig(dir, durable));
     auto pub = bus.MakePublisher(bus::kTransitions);
     // The disk stops syncing: five batches are written (the kernel has them) but not durable.
     g_sync_fails = true;
@@ -130,23 +141,10 @@ struct TempDir {
 TEST(DurableAcksTest, ABurstIsSyncedInGroupsNotOncePerBatch) {
   const TempDir temp("ddpgfd-durable-burst-");
   const fs::path& dir = temp.path;
-  bus::BusConfig bc;
-  bc.transport = bus::TransportKind::kInProcess;
-  bus::Bus bus(bc);
+  bus::Bus bus(InProcess());
   AckWatch watch;
-  auto sub = bus.Subscribe<ddpgfd_msgs::transition_ack_t>(bus::kTransitionAck, [&](const ddpgfd_msgs::transition_ack_t& a) {
-    if (a.actor_id != 7 || a.stream_id != 99) return;
-    MutexLock lock(watch.mutex);
-    watch.highest = std::max(watch.highest, a.acked_seq);
-  });
-  replay::ReplayServiceConfig c;
-  c.obs_dim = 3;
-  c.act_dim = 2;
-  c.n_step = 10;
-  c.gamma = 0.97;
-  c.rate_limiter.replay_ratio = 0;
-  c.data_dir = dir.string();
-  replay::ReplayService server(bus, c);
+  const bus::Subscription sub = watch.Watch(bus);
+  replay::ReplayService server(bus, ServerConfig(dir, /*durable=*/true));
   auto pub = bus.MakePublisher(bus::kTransitions);
   // The first batch's sync is slow: meanwhile 1,999 more queue up.
   g_sync_held = true;
