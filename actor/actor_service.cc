@@ -346,11 +346,13 @@ void ActorService::WriteSummary() const {
   recent["mean_sparse_return"] = sparse / n;
   recent["mean_shaped_return"] = shaped / n;
   recent["mean_final_shaped"] = final_shaped / n;
-  const nlohmann::json totals = {{"env_steps", env_steps()},          {"episodes", episodes_},
+  nlohmann::json totals = {{"env_steps", env_steps()},          {"episodes", episodes_},
                                  {"successes", successes_},           {"aborted_episodes", aborted_episodes_},
                                  {"batches", batches_sent()},         {"policy_version", policy_version()},
                                  {"dropped_batches", dropped_batches()}, {"refused_messages", refused_messages()},
-                                 {"acked_through", acked_through()}, {"recent", recent}};
+                                 {"acked_through", acked_through()}, {"recent", recent},
+                                 {"noise_free", nlohmann::json::array()}};
+  for (const auto& [utime, success] : noise_free_) totals["noise_free"].push_back({utime, success});
   try {
     WriteFileAtomically(config_.summary_out, totals.dump(2) + "\n");
   } catch (const std::runtime_error& e) {
@@ -482,6 +484,8 @@ void ActorService::Run() {
     report.wall_s = static_cast<float>(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     report_pub_.PublishBestEffort(report);
     recent_.push_back({report.success != 0, report.sparse_return, report.shaped_return, report.final_shaped});
+    if (eval_episode) noise_free_.emplace_back(report.utime, report.success != 0);
+    if (noise_free_.size() > 10000) noise_free_.pop_front();
     while (recent_.size() > static_cast<size_t>(config_.eval_episodes)) recent_.pop_front();
     if (!config_.eval) {
       bool waiting;

@@ -142,6 +142,10 @@ class ActorService {
     double sparse_return, shaped_return, final_shaped;
   };
   std::deque<Outcome> recent_;  // the last eval_episodes reported episodes
+  // A training (robot) actor's noise-free episodes, every
+  // eval_every_episodes-th: (end utime, success), the newest 10000. (An
+  // evaluator's are all noise-free: "recent" holds its last ones.)
+  std::deque<std::pair<int64_t, bool>> noise_free_;
   int64_t episodes_ = 0;
   int64_t aborted_episodes_ = 0;
   int64_t successes_ = 0;  // not data (robot: a gate fault or restart, stale state)

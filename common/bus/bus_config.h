@@ -29,7 +29,8 @@ struct BusConfig {
   // from the environment, or Cyclone's defaults.
   std::string dds_config;
   // DDS Security: a credentials directory (`ddpgfd security init DIR`) and
-  // the role whose certificate this process presents. Empty: no security.
+  // the role whose certificate this process presents. Empty: none, which is
+  // allowed only when Cyclone is configured host-local; "off": none anyway.
   std::string dds_security;
   std::string dds_role;  // each program sets its own (replay, learner, actor, ...)
   std::string dds_security_plugins = DefaultDdsSecurityPluginDir();
@@ -47,8 +48,13 @@ std::string HostLocalDdsConfig();
 
 // What Cyclone DDS is configured with: bus.dds_config (or CYCLONEDDS_URI when
 // empty), plus the DDS Security fragment when bus.dds_security is set. Empty:
-// Cyclone reads CYCLONEDDS_URI itself. Throws StartupError (DdsSecurityConfig).
+// Cyclone reads CYCLONEDDS_URI itself. Throws StartupError (DdsSecurityConfig;
+// no bus.dds_security while the configuration reaches beyond this host).
 std::string EffectiveDdsConfig(const BusConfig& config);
+
+// True when the configuration (XML fragments and file:// URIs, comma-
+// separated) keeps Cyclone on the loopback interface without multicast.
+bool IsHostLocalDdsConfig(const std::string& config);
 
 // Declares the bus fields ([bus] in files, --bus.* flags, [channels.NAME] overrides).
 void RegisterBusConfig(ConfigRegistry& registry, BusConfig& config);

@@ -177,6 +177,7 @@ TEST(ActorService, TheSummaryFileHoldsTheTotalsAndTheLastEvalEpisodesOutcomes) {
   c.noise = 0.5;        // a mix of successes and failures
   c.max_episodes = 40;
   c.eval_episodes = 3;
+  c.eval_every_episodes = 4;  // episodes 4, 8, ..., 40 without noise (a robot actor's curve)
   c.resend_after_s = 0.2;
   c.summary_out = summary;
   actor::ActorService actor(bus, c);
@@ -209,6 +210,17 @@ TEST(ActorService, TheSummaryFileHoldsTheTotalsAndTheLastEvalEpisodesOutcomes) {
   EXPECT_NEAR(recent["mean_sparse_return"].get<double>(), sparse / 3, 1e-5);
   EXPECT_NEAR(recent["mean_shaped_return"].get<double>(), shaped / 3, 1e-5);
   EXPECT_NEAR(recent["mean_final_shaped"].get<double>(), final_shaped / 3, 1e-5);
+  // The noise-free episodes, in order: when each ended and whether it succeeded.
+  std::vector<std::pair<int64_t, bool>> noise_free;
+  for (const auto& r : reports) {
+    if (r.is_eval) noise_free.emplace_back(r.utime, r.success != 0);
+  }
+  ASSERT_EQ(noise_free.size(), 10u);
+  ASSERT_EQ(j["noise_free"].size(), 10u);
+  for (size_t i = 0; i < 10; ++i) {
+    EXPECT_EQ(j["noise_free"][i][0].get<int64_t>(), noise_free[i].first) << i;
+    EXPECT_EQ(j["noise_free"][i][1].get<bool>(), noise_free[i].second) << i;
+  }
   std::remove(summary.c_str());
 }
 

@@ -193,6 +193,40 @@ TEST_F(DdsSecurity, BadCredentialsFailWithOneLineNamingTheCause) {
   }
 }
 
+// Security is on by default beyond this host: a process whose Cyclone
+// configuration reaches other hosts needs credentials (or an explicit "off").
+TEST_F(DdsSecurity, WithoutCredentialsOnlyAHostLocalConfigurationIsAccepted) {
+  EXPECT_TRUE(IsHostLocalDdsConfig(HostLocalDdsConfig()));
+  EXPECT_TRUE(IsHostLocalDdsConfig("file://" + std::string(DDPGFD_SOURCE_DIR) + "/deploy/cyclonedds/loopback.xml"));
+  EXPECT_TRUE(IsHostLocalDdsConfig(HostLocalDdsConfig() + ",<CycloneDDS><Domain Id=\"any\"/></CycloneDDS>"));
+  EXPECT_FALSE(IsHostLocalDdsConfig(""));  // Cyclone's defaults: every interface, multicast
+  EXPECT_FALSE(IsHostLocalDdsConfig("file:///no/such/file.xml"));
+  const std::string eth0 = R"(<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="eth0"/>)"
+                           R"(</Interfaces><AllowMulticast>false</AllowMulticast></General></Domain></CycloneDDS>)";
+  EXPECT_FALSE(IsHostLocalDdsConfig(eth0));
+  EXPECT_FALSE(IsHostLocalDdsConfig(HostLocalDdsConfig() + "," + eth0));  // lo and eth0
+  std::string multicast = HostLocalDdsConfig();
+  multicast.replace(multicast.find("<AllowMulticast>false"), 21, "<AllowMulticast>true");
+  EXPECT_FALSE(IsHostLocalDdsConfig(multicast));
+
+  BusConfig c;
+  c.dds_config = eth0;
+  try {
+    (void)EffectiveDdsConfig(c);
+    ADD_FAILURE() << "a configuration beyond this host was taken without credentials";
+  } catch (const StartupError& e) {
+    EXPECT_NE(std::string(e.what()).find("ddpgfd security init DIR"), std::string::npos) << e.what();
+  }
+  c.dds_security = "off";
+  EXPECT_EQ(EffectiveDdsConfig(c), eth0);
+  c.dds_security = Dir("project");
+  c.dds_role = "learner";
+  EXPECT_NE(EffectiveDdsConfig(c).find("learner/cert.pem"), std::string::npos);
+  c.dds_security = "";
+  c.dds_config = HostLocalDdsConfig();
+  EXPECT_EQ(EffectiveDdsConfig(c), HostLocalDdsConfig());
+}
+
 TEST_F(DdsSecurity, PrivateKeysAreTheOwnersOnly) {
   struct stat st {};
   for (const char* file : {"ca.key", "learner/key.pem", "actor/key.pem", "replay/key.pem"}) {

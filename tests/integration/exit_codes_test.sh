@@ -41,6 +41,8 @@ expect_exit2 "security init, non-empty directory" "exists and is not an empty di
   "$build/tools/ddpgfd" security init "$tmp/creds"
 expect_exit2 "replay, unknown DDS role" "'pilot' is not a role" \
   "$build/replay_server/ddpgfd-replay" --obs_dim 2 --act_dim 2 --bus.dds_security "$tmp/creds" --bus.dds_role pilot
+expect_exit2 "replay, DDS beyond this host without credentials" "not configured for this host only" \
+  "$build/replay_server/ddpgfd-replay" --obs_dim 2 --act_dim 2 --bus.dds_config '<CycloneDDS><Domain Id="any"/></CycloneDDS>'
 expect_exit2 "train, missing credentials" "/no/such/credentials is not a directory" \
   "$build/tools/ddpgfd" train --distributed --task slot --dds-security /no/such/credentials --out "$tmp/secure-run"
 # Issue 13's outside tester: outputs and periods are checked at start, not at the

@@ -51,7 +51,10 @@ for side in "a 10.77.0.1 $va" "b 10.77.0.2 $vb"; do
 </CycloneDDS>
 XML
 done
-bus=(--bus.lcm_training_url "udpm://239.255.76.68:7668?ttl=1" --bus.lcm_robot_url "udpm://239.255.76.67:7667?ttl=1")
+# Across hosts DDS Security is required: one set of credentials, each process its own role.
+"$build/tools/ddpgfd" security init "$dir/credentials" > /dev/null
+bus=(--bus.lcm_training_url "udpm://239.255.76.68:7668?ttl=1" --bus.lcm_robot_url "udpm://239.255.76.67:7667?ttl=1"
+     --bus.dds_security "$dir/credentials")
 "$build/tools/ddpgfd" demos --task slot --count 10 --seed 1 --out "$dir/demos.lcmlog" > /dev/null
 "$build/tools/ddpgfd" normalizer --task slot --out "$dir/normalizer.nn" > /dev/null
 in_b() { exec ip netns exec "$ns_b" env CYCLONEDDS_URI="file://$dir/b.xml" "$@"; }

@@ -60,12 +60,13 @@ std::string Str(double v) {
 // What the launcher hears from the stack.
 struct StackView {
   std::mutex mutex;
-  std::map<int32_t, int64_t> actor_steps;  // training actors' env steps
+  std::map<int32_t, int64_t> actor_steps;  // sim actors' env steps (--robot: from their files)
   int64_t learner_step = 0, policy_version = -1;
   double updates_per_s = 0, replay_ratio = 0;
   int64_t replay_size = 0;
   // The robot actors (ids from RobotOptions::kFirstActorId): their steps, and
-  // their noise-free episodes (success, robot minutes since the start).
+  // their noise-free episodes (robot minutes since the start, success), all
+  // from the actors' --summary_out files.
   std::map<int32_t, int64_t> robot_steps;
   std::vector<std::pair<double, bool>> robot_evals;
   int64_t robot_episodes = 0, robot_successes = 0;
@@ -229,20 +230,8 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   bus::Bus bus(bus_config);
   StackView view;
   std::vector<bus::Subscription> subs;
-  subs.push_back(bus.Subscribe<ddpgfd_msgs::actor_stats_t>(bus::kActorStats, [&](const ddpgfd_msgs::actor_stats_t& s) {
-    if (s.is_eval) return;
-    // For the progress line and the curve's x only: from the ids this run
-    // started, and no further than a sim actor's share.
-    const bool robot = IsRobotActor(s.actor_id);
-    if (robot ? s.actor_id >= RobotOptions::kFirstActorId + (ro.enabled ? ro.actors : 0)
-              : s.actor_id < 0 || s.actor_id >= options.actors) {
-      return;
-    }
-    const int64_t reported = robot || ro.enabled ? s.env_steps_total : std::clamp<int64_t>(s.env_steps_total, 0, share);
-    std::lock_guard lock(view.mutex);
-    auto& steps = robot ? view.robot_steps : view.actor_steps;
-    steps[s.actor_id] = std::max(steps[s.actor_id], reported);
-  }));
+  // Telemetry for the progress line's display only (updates, ratio, size,
+  // version); steps, episodes and the curves come from the children's files.
   subs.push_back(bus.Subscribe<ddpgfd_msgs::learner_stats_t>(bus::kLearnerStats, [&](const ddpgfd_msgs::learner_stats_t& s) {
     std::lock_guard lock(view.mutex);
     view.learner_step = s.learner_step;
@@ -253,17 +242,6 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     std::lock_guard lock(view.mutex);
     view.replay_ratio = s.replay_ratio;
     view.replay_size = s.size;
-  }));
-  subs.push_back(bus.Subscribe<ddpgfd_msgs::episode_report_t>(bus::kEpisodeReport, [&](const ddpgfd_msgs::episode_report_t& r) {
-    std::lock_guard lock(view.mutex);
-    // The robot's episodes only: the sim curve comes from the evaluator's own file.
-    if (!IsRobotActor(r.actor_id)) return;
-    ++view.robot_episodes;
-    view.robot_successes += r.success ? 1 : 0;
-    if (r.is_eval) {
-      view.robot_evals.emplace_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60.0,
-                                    r.success);
-    }
   }));
 
   const std::string replay_bin = FindProgram(options.bin_dir, "ddpgfd-replay", "replay_server");
@@ -311,9 +289,8 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     // say what they did in a file: the run's length and its summary come
     // from the launcher's own children, not from telemetry anyone on the bus
     // can send (a forged ACTOR_STATS once ended a run after 515 steps).
-    if (!eval && !ro.enabled && !IsRobotActor(id)) {
-      a.insert(a.end(), {"--max_env_steps", std::to_string(share), "--summary_out", ActorSummaryPath(c.out, id)});
-    }
+    if (!eval && !ro.enabled && !IsRobotActor(id)) a.insert(a.end(), {"--max_env_steps", std::to_string(share)});
+    if (!eval) a.insert(a.end(), {"--summary_out", ActorSummaryPath(c.out, id)});
     return a;
   };
   const std::string logs = c.out + "/logs/";
@@ -388,6 +365,36 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     CurvePoint p = evaluation().first;
     p.env_step = step;
     result.curve.push_back(p);
+  };
+  // Under --robot: every actor's steps, the robot's episodes and its
+  // noise-free outcomes, from the actors' own --summary_out files.
+  const int64_t start_utime = NowUtime();
+  auto read_robot_files = [&] {
+    std::vector<std::pair<int64_t, bool>> evals;  // (utime, success)
+    std::lock_guard lock(view.mutex);
+    view.robot_episodes = view.robot_successes = 0;
+    for (int i = 0; i < options.actors; ++i) {
+      if (const auto j = ReadChildJson(ActorSummaryPath(c.out, i))) view.actor_steps[i] = JsonCount(*j, "env_steps");
+    }
+    for (int i = 0; i < ro.actors; ++i) {
+      const int id = RobotOptions::kFirstActorId + i;
+      const auto j = ReadChildJson(ActorSummaryPath(c.out, id));
+      if (!j) continue;
+      view.robot_steps[id] = JsonCount(*j, "env_steps");
+      view.robot_episodes += JsonCount(*j, "episodes");
+      view.robot_successes += JsonCount(*j, "successes");
+      if (!j->contains("noise_free") || !(*j)["noise_free"].is_array()) continue;
+      for (const auto& e : (*j)["noise_free"]) {
+        if (e.is_array() && e.size() == 2 && e[0].is_number_integer() && e[1].is_boolean()) {
+          evals.emplace_back(e[0].get<int64_t>(), e[1].get<bool>());
+        }
+      }
+    }
+    std::sort(evals.begin(), evals.end());
+    view.robot_evals.clear();
+    for (const auto& [utime, success] : evals) {
+      view.robot_evals.emplace_back(static_cast<double>(utime - start_utime) / 60e6, success);
+    }
   };
   // Training sim actors' progress, from their --summary_out files.
   std::vector<int64_t> file_steps(actors.size(), 0);
@@ -474,6 +481,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
       steps += std::clamp<int64_t>(j ? JsonCount(*j, "env_steps") : 0, 0, share);
     }
     const auto [eval_now, eval_total] = evaluation();
+    if (ro.enabled) read_robot_files();
     char line[384];
     {
       std::lock_guard lock(view.mutex);
@@ -544,6 +552,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
     point(next_point);
     next_point += c.eval_every;
   }
+  if (ro.enabled) read_robot_files();  // their last words, written as they stopped
   {
     std::lock_guard lock(view.mutex);
     result.env_steps = view.EnvSteps();
