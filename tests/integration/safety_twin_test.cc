@@ -416,8 +416,13 @@ TEST_F(SafetyTwin, EarlyAndHostileCommandsAreDroppedAndCounted) {
   ASSERT_TRUE(WaitForStatus([](const auto& s) { return s.states_accepted > 500; }, 10000));
   const safety_status_t before = *LastStatus();
 
-  // Each kind of hostile message, a known number of times.
-  auto send = [&](agent_command_t c) { ASSERT_TRUE(commands.Publish(c).ok()); };
+  // Each kind of hostile message, a known number of times. AGENT_COMMAND's
+  // LCM queue holds one message (the newest command wins), so a burst could
+  // lose some before the gate sees them: each is given 10 ms to be handled.
+  auto send = [&](agent_command_t c) {
+    ASSERT_TRUE(commands.Publish(c).ok());
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  };
   agent_command_t forged = command(0.3);
   msgs::SignedSender<agent_command_t> wrong_key(bus::kAgentCommand.name, driver_key_, 2, NowUtime());
   wrong_key.Stamp(forged, NowUtime());
@@ -453,6 +458,7 @@ TEST_F(SafetyTwin, EarlyAndHostileCommandsAreDroppedAndCounted) {
   // Bytes that are no agent_command_t, and one too large for the channel.
   auto raw = bus_->CreateRawWriter(bus_->channels().Get(bus::kAgentCommand.name));
   ASSERT_TRUE(raw->Write(std::vector<uint8_t>(40, 0xab)).ok());                  // 1 malformed
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));
   (void)raw->Write(std::vector<uint8_t>(70000, 0x00));                           // 1 oversized (or refused here)
 
   const auto after = WaitForStatus(
