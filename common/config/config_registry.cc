@@ -151,8 +151,10 @@ void ConfigRegistry::LoadFile(const std::string& path) {
 }
 
 void ConfigRegistry::AddToCli(CLI::App& app) {
-  app.add_option("--config", config_path_, "TOML config file (flags override it)")
-      ->check(CLI::ExistingFile);
+  app.add_option("--config", config_paths_,
+                 "TOML config file; repeatable, later files override earlier ones (flags override them all)")
+      ->check(CLI::ExistingFile)
+      ->take_all();
   for (auto& [key, field] : fields_) field.add_flag(app, "--" + key, field.help);
   for (auto& [prefix, table] : tables_) {
     app.add_option("--" + prefix, table.flag_values, table.help + " (repeatable: KEY=VALUE)");
@@ -160,7 +162,7 @@ void ConfigRegistry::AddToCli(CLI::App& app) {
 }
 
 void ConfigRegistry::ApplyParsedCli() {
-  if (!config_path_.empty()) LoadFile(config_path_);
+  for (const auto& path : config_paths_) LoadFile(path);
   for (auto& [key, field] : fields_) field.apply_flag();
   for (auto& [prefix, table] : tables_) {
     for (const auto& entry : table.flag_values) {

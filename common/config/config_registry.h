@@ -54,7 +54,9 @@ class ConfigRegistry {
 
   // Registers --config and every field's flag on `app`.
   void AddToCli(CLI::App& app);
-  // After app.parse(): loads --config (if given), then applies the flags over it.
+  // After app.parse(): loads each --config in the order given (a later file
+  // overrides an earlier one: a shared file, then a role's), then applies the
+  // flags over them.
   void ApplyParsedCli();
 
   // "key = value" lines of the effective configuration, for the start-up log.
@@ -79,7 +81,7 @@ class ConfigRegistry {
 
   std::map<std::string, Field> fields_;
   std::map<std::string, Table> tables_;
-  std::string config_path_;
+  std::vector<std::string> config_paths_;
 };
 
 // Parses the command line of a process: flags, then --config, then flags over it.

@@ -124,6 +124,26 @@ TEST_F(ConfigTest, FlagsOverrideTheFile) {
   EXPECT_EQ(config_.channels.Get("TRANSITIONS").qos.depth, 17);
 }
 
+TEST_F(ConfigTest, SeveralFilesLoadInOrderAndTheLaterWins) {
+  // A host's shared file, then a role's file (deploy/systemd): the role's
+  // keys override the shared ones, keys only in the shared file stay.
+  const std::string shared = ::testing::TempDir() + "/ddpgfd_config_shared.toml";
+  const std::string role = ::testing::TempDir() + "/ddpgfd_config_role.toml";
+  std::ofstream(shared) << "[bus]\ndds_domain_id = 3\nlcm_robot_url = \"udpm://239.255.1.1:7000?ttl=0\"\n";
+  std::ofstream(role) << "[bus]\ndds_domain_id = 5\n";
+  EXPECT_EQ(Parse({"--config", shared, "--config", role}), std::nullopt);
+  EXPECT_EQ(config_.dds_domain_id, 5);
+  EXPECT_EQ(config_.lcm_robot_url, "udpm://239.255.1.1:7000?ttl=0");
+  // The other order: the shared file's value is the last word.
+  EXPECT_EQ(Parse({"--config", role, "--config", shared}), std::nullopt);
+  EXPECT_EQ(config_.dds_domain_id, 3);
+  // And a flag over both.
+  EXPECT_EQ(Parse({"--config", shared, "--config", role, "--bus.dds_domain_id", "8"}), std::nullopt);
+  EXPECT_EQ(config_.dds_domain_id, 8);
+  // A missing second file stops the process like a missing first one.
+  EXPECT_EQ(Parse({"--config", shared, "--config", ::testing::TempDir() + "/no_such.toml"}), 2);
+}
+
 TEST_F(ConfigTest, AFlagGivenTwiceTakesTheLastValue) {
   // Scripts pass their defaults and let users append overrides.
   EXPECT_EQ(Parse({"--bus.dds_domain_id", "4", "--bus.dds_domain_id", "9"}), std::nullopt);
