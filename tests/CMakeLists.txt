@@ -80,13 +80,14 @@ foreach(case SimTrainedPolicyInsertsThroughGateAndTwin RobotActorKilledTheArmRes
   set_tests_properties(robot_path_test.${case} PROPERTIES TIMEOUT 780 LABELS "integration;netns;safety" RUN_SERIAL TRUE)
 endforeach()
 
-# Every robot-bus type decodes in Java with lcm-spy's types jar.
-add_executable(robot_message_bytes support/robot_message_bytes.cc)
-ddpgfd_target_options(robot_message_bytes)
-target_link_libraries(robot_message_bytes PRIVATE ddpgfd::lcmtypes)
-add_test(NAME lcm_spy_robot_types_test
-         COMMAND ${PROJECT_SOURCE_DIR}/tests/tools/lcm_spy_robot_types_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(lcm_spy_robot_types_test PROPERTIES LABELS safety TIMEOUT 120)
+# Every channel of the channel table decodes in Java as lcm-spy finds types
+# (by fingerprint on the class path) with the project's types jar.
+add_executable(channel_message_bytes tools/channel_message_bytes.cc)
+ddpgfd_target_options(channel_message_bytes)
+target_link_libraries(channel_message_bytes PRIVATE ddpgfd::bus)
+add_test(NAME lcm_spy_types_test
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/tools/lcm_spy_types_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(lcm_spy_types_test PROPERTIES LABELS safety TIMEOUT 120)
 
 # Start-up failures of every main: exit 2 and a line naming the cause.
 add_test(NAME full_disk_test COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run
