@@ -20,8 +20,8 @@ namespace ddpgfd::actor {
 
 namespace {
 
-std::unique_ptr<sim::Environment> MakeActorEnvironment(bus::Bus& bus, const ActorServiceConfig& c) {
-  if (c.env == "robot") return std::make_unique<RobotEnvironment>(bus, c.task, c.actor_id, c.robot);
+std::unique_ptr<sim::Environment> MakeActorEnvironment(bus::Bus& bus, const ActorServiceConfig& c, Heartbeat* heartbeat) {
+  if (c.env == "robot") return std::make_unique<RobotEnvironment>(bus, c.task, c.actor_id, c.robot, heartbeat);
   return sim::MakeEnvironment(c.task);
 }
 
@@ -93,7 +93,7 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
 ActorService::ActorService(bus::Bus& bus, ActorServiceConfig config)
     : bus_(bus),
       config_(Checked(std::move(config))),
-      env_(MakeActorEnvironment(bus, config_)),
+      env_(MakeActorEnvironment(bus, config_, &heartbeat_)),
       batch_pub_(config_.eval ? std::nullopt : std::optional(bus.MakePublisher(bus::kTransitions))),
       report_pub_(bus.MakePublisher(bus::kEpisodeReport)),
       stats_pub_(bus.MakePublisher(bus::kActorStats)) {
@@ -306,6 +306,7 @@ void ActorService::ServiceWindow(bool wait) {
     }
     if (!wait || stop_ || unacked_.size() < static_cast<size_t>(config_.max_unacked)) return;
     lock.WaitFor(wake_, std::chrono::milliseconds(100));
+    heartbeat_.Beat();  // waiting for acknowledgements is the loop running
   }
 }
 
@@ -364,6 +365,7 @@ void ActorService::Run() {
   const auto stats_ns = static_cast<int64_t>(config_.stats_every_s * 1e9);
   int64_t last_stats_ns = MonotonicNs(), steps_at_stats = 0;
   auto maybe_stats = [&](bool waiting) {
+    heartbeat_.Beat();  // every step and every wait passes here
     const int64_t now = MonotonicNs();
     if (now - last_stats_ns < stats_ns) return;
     PublishStats(static_cast<double>(env_steps_ - steps_at_stats) * 1e9 / static_cast<double>(now - last_stats_ns), waiting);

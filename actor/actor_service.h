@@ -14,6 +14,7 @@
 #include "common/bus/bus.h"
 #include "common/config/config_registry.h"
 #include "common/mutex.h"
+#include "common/process/heartbeat.h"
 #include "core/policy.h"
 #include "actor/robot_environment.h"
 #include "core/reward_kind.h"
@@ -100,6 +101,9 @@ class ActorService {
   // it with every ACTOR_STATS and at its end: the launcher reads its own
   // children's files for progress, the curve and its summary, never telemetry.
   void WriteSummary() const EXCLUDES(mutex_);
+  // Beaten by Run() on every step and in every wait (the robot's included):
+  // the systemd watchdog's evidence that the actor's loop runs.
+  const Heartbeat& heartbeat() const { return heartbeat_; }
 
  private:
   static int64_t NewStreamId();  // random, positive
@@ -116,6 +120,7 @@ class ActorService {
 
   bus::Bus& bus_;
   ActorServiceConfig config_;
+  Heartbeat heartbeat_;  // before env_: the robot environment beats it too
   std::unique_ptr<sim::Environment> env_;
 
   // Shared with the bus threads that deliver weights and acks; the rest

@@ -5,6 +5,7 @@
 #include "common/bus/bus.h"
 #include "common/process/run_service.h"
 #include "common/process/signal_wait.h"
+#include "common/process/systemd_notify.h"
 
 int main(int argc, char** argv) {
   using namespace ddpgfd;
@@ -24,7 +25,11 @@ int main(int argc, char** argv) {
     if (bus_config.dds_role.empty()) bus_config.dds_role = spec.role();  // its DDS Security certificate
     bus::Bus bus(bus_config);
     actor::ActorService service(bus, config);
-    RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
+    {
+      const ServiceNotifier notifier(spec.role() + " " + std::to_string(config.actor_id) + " acting",
+                                     [&](int64_t max_age_us) { return service.heartbeat().age_us() < max_age_us; });
+      RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
+    }
     spdlog::info("stopped after {} env steps, {} episodes ({} successes), {} aborted episodes, {} batches, weights "
                  "version {}, {} unacknowledged batches dropped over max_unacked_mb, {} weights/acks refused",
                  service.env_steps(), service.episodes(), service.successes(), service.aborted_episodes(),

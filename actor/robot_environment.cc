@@ -75,7 +75,7 @@ void RegisterRobotEnvironmentConfig(ConfigRegistry& r, RobotEnvironmentConfig& c
 }
 
 RobotEnvironment::RobotEnvironment(bus::Bus& bus, const std::string& task, int32_t actor_id,
-                                   RobotEnvironmentConfig config)
+                                   RobotEnvironmentConfig config, Heartbeat* heartbeat)
     : config_((config.Validate(), std::move(config))),
       actor_id_(actor_id),
       env_(sim::GetInsertionTask(task)),
@@ -84,7 +84,8 @@ RobotEnvironment::RobotEnvironment(bus::Bus& bus, const std::string& task, int32
       command_pub_(bus.MakePublisher(bus::kAgentCommand)),
       reset_pub_(bus.MakePublisher(bus::kSceneReset)),
       command_sender_(bus::kAgentCommand.name, msgs::RoleKey(config_.key_file, "actor"), actor_id, NowUtime()),
-      reset_sender_(bus::kSceneReset.name, msgs::RoleKey(config_.key_file, "actor"), actor_id, command_sender_.session_id()) {
+      reset_sender_(bus::kSceneReset.name, msgs::RoleKey(config_.key_file, "actor"), actor_id, command_sender_.session_id()),
+      heartbeat_(heartbeat) {
   for (const auto& site : env_.spec().tips) tips_.push_back(mj_name2id(env_.model(), mjOBJ_SITE, site.c_str()));
   env_.Reset(0);
   const auto timeout = std::chrono::milliseconds(std::llround(config_.start_timeout_s * 1000));

@@ -10,6 +10,7 @@
 
 #include "common/bus/bus.h"
 #include "common/config/config_registry.h"
+#include "common/process/heartbeat.h"
 #include "msgs/robot_bus_endpoint.h"
 #include "msgs/robot_bus_watch.h"
 #include "sim/environment.h"
@@ -55,7 +56,10 @@ void RegisterRobotEnvironmentConfig(ConfigRegistry& registry, RobotEnvironmentCo
 // faults or restarts in, or whose state goes stale, is aborted (not data).
 class RobotEnvironment final : public sim::Environment {
  public:
-  RobotEnvironment(bus::Bus& bus, const std::string& task, int32_t actor_id, RobotEnvironmentConfig config);
+  // `heartbeat` (may be null) is beaten in every wait: for the gate, an
+  // operator, a scene reset.
+  RobotEnvironment(bus::Bus& bus, const std::string& task, int32_t actor_id, RobotEnvironmentConfig config,
+                   Heartbeat* heartbeat = nullptr);
   ~RobotEnvironment() override;  // sends a last zero command
 
   std::string name() const override { return env_.name(); }
@@ -74,7 +78,11 @@ class RobotEnvironment final : public sim::Environment {
 
  private:
   using Clock = std::chrono::steady_clock;
-  bool interrupted() const { return interrupted_.load(); }
+  // Every loop of the robot path asks this on each pass: it beats the heartbeat too.
+  bool interrupted() const {
+    if (heartbeat_ != nullptr) heartbeat_->Beat();
+    return interrupted_.load();
+  }
   void Send(const std::array<double, 7>& qd);
   void Hold() { Send({}); }
   // Waits (holding the arm) for a gate out of FAULT and a fresh state; adopts the gate's session.
@@ -103,6 +111,7 @@ class RobotEnvironment final : public sim::Environment {
   msgs::SignedSender<ddpgfd_msgs::agent_command_t> command_sender_;
   msgs::SignedSender<ddpgfd_msgs::scene_reset_t> reset_sender_;
   std::atomic<bool> interrupted_{false};
+  Heartbeat* heartbeat_;
   int64_t policy_version_ = -1;
   int64_t gate_session_ = 0;
   int64_t reset_id_ = 0;

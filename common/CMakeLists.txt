@@ -1,7 +1,7 @@
 ddpgfd_add_library(common
   SOURCES time.cc logging.cc atomic_file.cc config/config_registry.cc config/config_checks.cc process/child_process.cc process/signal_wait.cc
-          process/run_service.cc lcm_event_log.cc rt/realtime.cc rt/periodic_ticker.cc rt/latency_histogram.cc rt/wakeup.cc
-  DEPS spdlog::spdlog CLI11::CLI11 PkgConfig::TOMLPP Threads::Threads ${CMAKE_DL_LIBS})
+          process/run_service.cc process/systemd_notify.cc lcm_event_log.cc rt/realtime.cc rt/periodic_ticker.cc rt/latency_histogram.cc rt/wakeup.cc
+  DEPS spdlog::spdlog CLI11::CLI11 PkgConfig::TOMLPP PkgConfig::SYSTEMD Threads::Threads ${CMAKE_DL_LIBS})
 
 ddpgfd_add_library(bus
   SOURCES bus/channel_spec.cc bus/channels.cc bus/bus_config.cc bus/dds_security.cc bus/bus.cc

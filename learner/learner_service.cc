@@ -247,6 +247,7 @@ void LearnerService::Run() {
   // resumed or not pre-training.
   if (pretrained_) PublishWeights();
   while (true) {
+    heartbeat_.Beat();
     if (config_.max_updates > 0 && learner_.updates() >= config_.max_updates) break;
     // Keep the pipeline full; pre-training asks for demonstrations only, and
     // for no more minibatches than it has left.

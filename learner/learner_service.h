@@ -13,6 +13,7 @@
 #include "learner/checkpoint.h"
 #include "learner/ddpgfd_update.h"
 #include "common/mutex.h"
+#include "common/process/heartbeat.h"
 #include "core/observation_normalizer.h"
 #include "core/sampled_batch.h"
 
@@ -64,6 +65,9 @@ class LearnerService {
   int64_t updates() const { return learner_.updates(); }
   int64_t policy_version() const { return version_.load(); }
   bool resumed() const { return resumed_; }
+  // Beaten by every pass of Run() (it waits at most 100 ms per pass): the
+  // systemd watchdog's evidence that the learner's loop runs.
+  const Heartbeat& heartbeat() const { return heartbeat_; }
 
  private:
   void OnResponse(const ddpgfd_msgs::sample_response_t& response) EXCLUDES(mutex_);
@@ -114,6 +118,7 @@ class LearnerService {
   int64_t request_seq_ = 0, priority_seq_ = 0, weights_seq_ = 0, stats_seq_ = 0;
   int64_t bad_responses_ = 0;
   int64_t bad_batches_ = 0;  // minibatches skipped: unusable items
+  Heartbeat heartbeat_;
   bus::Subscription response_sub_;  // last: goes first
 };
 

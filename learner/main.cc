@@ -7,6 +7,7 @@
 #include "common/error.h"
 #include "common/process/run_service.h"
 #include "common/process/signal_wait.h"
+#include "common/process/systemd_notify.h"
 #include "learner/ddpgfd_config.h"
 #include "learner/learner_service.h"
 #include "learner/replay_sizes.h"
@@ -88,7 +89,11 @@ int main(int argc, char** argv) {
     learner_config.critic_hidden = learner_config.actor_hidden;
     learner::LearnerService service(bus, config, learner_config, LoadNormalizer(normalizer_path, obs_dim));
     // Stops on a signal, or when Run ends by itself (max_updates).
-    RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
+    {
+      const ServiceNotifier notifier("learning (obs " + std::to_string(obs_dim) + ", act " + std::to_string(act_dim) + ")",
+                                     [&](int64_t max_age_us) { return service.heartbeat().age_us() < max_age_us; });
+      RunUntilTerminationSignal([&] { service.Run(); }, [&] { service.Stop(); });
+    }
     spdlog::info("stopped at update {}, weights version {}", service.updates(), service.policy_version());
   });
 }

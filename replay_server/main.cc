@@ -4,6 +4,7 @@
 #include "common/bus/bus.h"
 #include "common/process/run_service.h"
 #include "common/process/signal_wait.h"
+#include "common/process/systemd_notify.h"
 #include "replay_server/replay_service.h"
 
 int main(int argc, char** argv) {
@@ -23,7 +24,12 @@ int main(int argc, char** argv) {
     bus::Bus bus(bus_config);
     replay::ReplayService service(bus, config);
     spdlog::info("serving: {} items ({} demonstrations)", service.size(), service.num_demos());
-    WaitForTerminationSignal();
+    {
+      const ServiceNotifier notifier(
+          "serving: " + std::to_string(service.size()) + " items (" + std::to_string(service.num_demos()) + " demonstrations)",
+          [&](int64_t max_age_us) { return service.LoopsAlive(max_age_us); });
+      WaitForTerminationSignal();
+    }
     const auto c = service.counters();
     spdlog::info("stopping: stored {} batches ({} transitions), {} duplicates, {} refused ({} with another n or "
                  "gamma), {} responses, {} sample requests refused (over max_pending_requests), {} log syncs "

@@ -52,7 +52,11 @@ void ReplayService::IngestLoop() {
       lock.Lock();
       continue;
     }
-    while (!stop_ && pending_batches_.empty()) lock.Wait(ingest_wake_);
+    while (!stop_ && pending_batches_.empty()) {
+      ingest_heartbeat_.Beat();
+      lock.WaitFor(ingest_wake_, kIdleBeat);
+    }
+    ingest_heartbeat_.Beat();
     if (stop_) return;
     ddpgfd_msgs::transition_batch_t batch = std::move(pending_batches_.front());
     pending_batches_.pop_front();
@@ -106,7 +110,10 @@ void ReplayService::IngestLoop() {
         continue;
       }
       inserts_blocked_ = !limiter_.CanInsert(n);
-      while (!stop_ && !limiter_.CanInsert(n)) lock.Wait(ingest_wake_);
+      while (!stop_ && !limiter_.CanInsert(n)) {
+        ingest_heartbeat_.Beat();  // held back by the rate limiter: alive
+        lock.WaitFor(ingest_wake_, kIdleBeat);
+      }
       inserts_blocked_ = false;
       if (stop_) return;
     }

@@ -27,7 +27,11 @@ void ReplayService::SampleLoop() {
   Transition scratch;
   MutexLock lock(mutex_);
   while (true) {
-    while (!stop_ && pending_requests_.empty()) lock.Wait(sample_wake_);
+    while (!stop_ && pending_requests_.empty()) {
+      sample_heartbeat_.Beat();
+      lock.WaitFor(sample_wake_, kIdleBeat);
+    }
+    sample_heartbeat_.Beat();
     if (stop_) return;
     const ddpgfd_msgs::sample_request_t request = pending_requests_.front();
     ddpgfd_msgs::sample_response_t response{};
@@ -42,7 +46,10 @@ void ReplayService::SampleLoop() {
       for (int32_t k = 0; k < request.num_batches && ok; ++k) {
         if (!request.demos_only) {
           samples_blocked_ = !limiter_.CanSample();
-          while (!stop_ && !limiter_.CanSample()) lock.Wait(sample_wake_);
+          while (!stop_ && !limiter_.CanSample()) {
+            sample_heartbeat_.Beat();  // held back by the rate limiter: alive
+            lock.WaitFor(sample_wake_, kIdleBeat);
+          }
           samples_blocked_ = false;
           if (stop_) return;
         }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -12,6 +13,7 @@
 #include "common/bus/bus.h"
 #include "common/config/config_registry.h"
 #include "common/mutex.h"
+#include "common/process/heartbeat.h"
 #include "common/status.h"
 #include "core/reward_kind.h"
 #include "replay_server/prioritized_replay.h"
@@ -114,8 +116,14 @@ class ReplayService {
   int64_t restored_batches() const { return restored_batches_; }
   // Next expected seq per stream (what it has acknowledged + 1).
   std::map<StreamKey, int64_t> next_seqs() const EXCLUDES(mutex_);
+  // True when the ingest and the sampling loop both ran within max_age_us
+  // (idle, each beats every kIdleBeat): the systemd watchdog's evidence.
+  bool LoopsAlive(int64_t max_age_us) const {
+    return ingest_heartbeat_.age_us() < max_age_us && sample_heartbeat_.age_us() < max_age_us;
+  }
 
  private:
+  static constexpr std::chrono::milliseconds kIdleBeat{200};
   void LoadDemos();
   void RestoreFromDisk();
   void Restore(const ddpgfd_msgs::transition_batch_t& batch) EXCLUDES(mutex_);
@@ -176,6 +184,7 @@ class ReplayService {
   std::unique_ptr<bus::Publisher<ddpgfd_msgs::transition_ack_t>> reack_pub_;     // stats thread
   int64_t response_seq_ = 0;  // sample thread
   int64_t stats_seq_ = 0;     // stats thread
+  Heartbeat ingest_heartbeat_, sample_heartbeat_;
   std::thread ingest_thread_, sample_thread_, stats_thread_;
   std::vector<bus::Subscription> subscriptions_;  // last: they go first
 };

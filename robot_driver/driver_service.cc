@@ -10,6 +10,7 @@
 
 #include "common/error.h"
 #include "common/process/signal_wait.h"
+#include "common/process/systemd_notify.h"
 #include "common/rt/periodic_ticker.h"
 #include "common/time.h"
 #include "robot_driver/vendor_backend.h"
@@ -153,7 +154,12 @@ void RunDriver(const bus::BusConfig& bus_config, const DriverConfig& config) {
                service.loop_realtime().fifo ? std::to_string(service.loop_realtime().priority) : "refused");
 
   const auto every_ms = std::max<int64_t>(1, std::llround(config.stats_every_s * 1000.0));
-  while (!TerminationSignalWithin(every_ms)) spdlog::info("{}", service.DescribeCounters());
+  {
+    // Ready once the loop drives; the watchdog vouches while its ticks count up.
+    const ServiceNotifier notifier("driving (" + backend_name + ")",
+                                   CounterAdvances([&] { return service.loop_counters().ticks.load(); }));
+    while (!TerminationSignalWithin(every_ms)) spdlog::info("{}", service.DescribeCounters());
+  }
   spdlog::info("stopping: holding the arm to rest");
   service.Stop();
   spdlog::info("stopped {}: {}", service.stopped_at_rest() ? "at rest" : "NOT at rest (driver.stop_timeout_s passed)",

@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "common/process/run_service.h"
 #include "common/process/signal_wait.h"
+#include "common/process/systemd_notify.h"
 #include "common/rt/realtime.h"
 #include "safety/gate_config.h"
 #include "safety/gate_service.h"
@@ -40,7 +41,12 @@ int main(int argc, char** argv) {
     }
     bus::Bus bus(bus_config);
     safety::GateService service(bus, config, keys, realtime);
-    WaitForTerminationSignal();
+    {
+      // The watchdog vouches while the 1 kHz loop's ticks count up.
+      const ServiceNotifier notifier(std::string("gating, realtime=") + (realtime.realtime() ? "true" : "false"),
+                                     CounterAdvances([&] { return service.LastStatus().ticks; }));
+      WaitForTerminationSignal();
+    }
     const auto s = service.LastStatus();
     spdlog::info("stopping: {} ticks, {} missed; state {} fault {}; {} commands, {} states accepted; rejected: "
                  "{} mac, {} source, {} replay, {} old session, {} clock skew, {} nan, {} malformed, {} start guard",

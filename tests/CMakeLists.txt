@@ -7,6 +7,7 @@ ddpgfd_add_test(message_checks_test SOURCES common/message_checks_test.cc DEPS d
 ddpgfd_add_test(lcm_event_log_test SOURCES common/lcm_event_log_test.cc DEPS ddpgfd::common ddpgfd::lcmtypes)
 ddpgfd_add_test(config_test SOURCES common/config_test.cc DEPS ddpgfd::bus)
 ddpgfd_add_test(config_types_test SOURCES common/config_types_test.cc DEPS ddpgfd::common)
+ddpgfd_add_test(logging_test SOURCES common/logging_test.cc DEPS ddpgfd::common)
 ddpgfd_add_test(latest_value_test SOURCES common/latest_value_test.cc DEPS ddpgfd::common)
 add_test(NAME latest_value_tsan_test COMMAND ${PROJECT_SOURCE_DIR}/tests/common/latest_value_tsan_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(latest_value_tsan_test PROPERTIES LABELS static TIMEOUT 300)
@@ -26,6 +27,11 @@ endforeach()
 ddpgfd_add_test(dds_security_test SOURCES integration/dds_security_test.cc DEPS ddpgfd::bus ddpgfd::security_tools NETNS
                 TIMEOUT 300 LABELS integration)
 add_dependencies(dds_security_test bus_peer)
+
+# systemd's notify protocol from the manager's side: READY=1, WATCHDOG=1, STOPPING=1.
+ddpgfd_add_test(systemd_notify_test SOURCES integration/systemd_notify_test.cc DEPS ddpgfd::common NETNS
+                TIMEOUT 180 LABELS integration)
+add_dependencies(systemd_notify_test ddpgfd-learner ddpgfd-replay)
 
 # The distributed stack as processes: one ctest (and network namespace) per case.
 find_package(nlohmann_json REQUIRED)
