@@ -26,7 +26,7 @@ endforeach()
 # DDS Security: credentials, per-topic permissions, strangers refused (processes in a namespace).
 ddpgfd_add_test(dds_security_test SOURCES integration/dds_security_test.cc DEPS ddpgfd::bus ddpgfd::security_tools NETNS
                 TIMEOUT 300 LABELS integration)
-add_dependencies(dds_security_test bus_peer)
+add_dependencies(dds_security_test bus_peer ddpgfd-mirror)
 
 # systemd's notify protocol from the manager's side: READY=1, WATCHDOG=1, STOPPING=1.
 ddpgfd_add_test(systemd_notify_test SOURCES integration/systemd_notify_test.cc DEPS ddpgfd::common NETNS

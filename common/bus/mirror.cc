@@ -4,6 +4,7 @@
 #include <chrono>
 #include <optional>
 
+#include "common/bus/dds_security.h"
 #include "common/error.h"
 #include "common/time.h"
 
@@ -33,7 +34,7 @@ void MirrorConfig::Validate(const ChannelTable& table) const {
 }
 
 void RegisterMirrorConfig(ConfigRegistry& registry, MirrorConfig& config) {
-  registry.Add("mirror.channels", &config.channels, "DDS channels to republish on LCM (default: all)");
+  registry.Add("mirror.channels", &config.channels, "DDS channels to republish on LCM (default: every training topic, those the mirror role may read)");
   registry.Add("mirror.max_rate_hz", &config.max_rate_hz, "most messages per second per channel");
   registry.Add("mirror.max_message_bytes", &config.max_message_bytes, "larger messages are not republished (counted)");
 }
@@ -42,8 +43,13 @@ Mirror::Mirror(Bus& bus, MirrorConfig config)
     : config_(std::move(config)),
       min_interval_ns_(static_cast<int64_t>(1e9 / config_.max_rate_hz)) {
   if (config_.channels.empty()) {
+    // The DDS channels the mirror's role may read (the training topics, not
+    // the benchmarks' BENCH_DDS): with DDS Security on, a subscription
+    // outside the grant is refused.
+    const RolePermissions& mirror = DdsRole("mirror");
     for (const auto& spec : bus.channels().specs()) {
-      if (spec.bus == BusKind::kDds) config_.channels.push_back(spec.name);
+      const bool granted = std::find(mirror.subscribe.begin(), mirror.subscribe.end(), spec.name) != mirror.subscribe.end();
+      if (spec.bus == BusKind::kDds && granted) config_.channels.push_back(spec.name);
     }
   }
   config_.Validate(bus.channels());
@@ -55,12 +61,14 @@ Mirror::Mirror(Bus& bus, MirrorConfig config)
     lane->writer = bus.CreateRawWriter(lcm_spec);
     lanes_.emplace(name, std::move(lane));
   }
-  flush_thread_ = std::thread([this] { FlushLoop(); });
+  // Subscribed before the flush thread exists: a refused subscription
+  // (DDS Security) throws StartupError out of here with no thread to join.
   for (const auto& name : config_.channels) {
     Lane* lane = lanes_.at(name).get();
     subscriptions_.push_back(
         bus.SubscribeRaw(name, [this, lane](std::span<const uint8_t> payload) { OnMessage(*lane, payload); }));
   }
+  flush_thread_ = std::thread([this] { FlushLoop(); });
 }
 
 Mirror::~Mirror() {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <thread>
 
 #include "common/error.h"
@@ -92,10 +94,15 @@ TEST(Mirror, MessagesOverTheSizeLimitAreNotRepublishedButCounted) {
   EXPECT_EQ(stats.forwarded, 1);
 }
 
-TEST(Mirror, DefaultsToEveryDdsChannelAndRejectsLcmOnes) {
+TEST(Mirror, DefaultsToEveryTrainingTopicAndRejectsLcmOnes) {
   Bus bus{BusConfig{}};
   Mirror all(bus, MirrorConfig{});
-  EXPECT_EQ(all.channels().size(), 7u);  // TRANSITIONS, TRANSITION_ACK ... POLICY_WEIGHTS, BENCH_DDS
+  // The six training topics the mirror role may read under DDS Security; not
+  // the benchmarks' BENCH_DDS (a subscription the grant would refuse).
+  std::vector<std::string> got = all.channels();
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, (std::vector<std::string>{"POLICY_WEIGHTS", "PRIORITY_UPDATE", "SAMPLE_REQUEST", "SAMPLE_RESPONSE",
+                                           "TRANSITIONS", "TRANSITION_ACK"}));
   MirrorConfig bad;
   bad.channels = {"ROBOT_STATE"};
   EXPECT_THROW(Mirror(bus, bad), StartupError);

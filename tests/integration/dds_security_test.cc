@@ -8,10 +8,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "common/bus/bus_config.h"
 #include "common/bus/dds_security.h"
@@ -134,6 +137,18 @@ TEST_F(DdsSecurity, ARoleMayReadOnlyWhatItNeeds) {
   EXPECT_EQ(evaluator->ReadLine(20000).value_or(""),
             "error DDS Security: role evaluator may not subscribe to TRANSITIONS (permissions.p7s)");
   EXPECT_EQ(evaluator->Wait(20000), 2);
+}
+
+// The mirror with its own certificate and its default channels (the
+// training topics its grant lets it read) serves and stops cleanly; it once
+// also subscribed BENCH_DDS, was refused, and aborted (exit 134).
+TEST_F(DdsSecurity, TheMirrorWithItsDefaultChannelsRunsUnderSecurity) {
+  ChildProcess mirror({std::string(DDPGFD_BINARY_DIR) + "/tools/ddpgfd-mirror", "--bus.dds_security", Dir("project")},
+                      (*root_ / "mirror.log").string());
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ASSERT_FALSE(mirror.Wait(0).has_value()) << "the mirror ended at start-up";
+  mirror.Signal(SIGTERM);
+  EXPECT_EQ(mirror.Wait(20000), 0);
 }
 
 TEST_F(DdsSecurity, CertificatesFromAnotherCaAreRefused) {
