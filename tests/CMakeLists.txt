@@ -168,3 +168,20 @@ add_test(NAME check_thread_safety COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_th
 add_test(NAME check_tidy COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_tidy ${PROJECT_BINARY_DIR})
 set_tests_properties(thread_safety_annotations_test PROPERTIES LABELS static TIMEOUT 120)
 set_tests_properties(check_thread_safety check_tidy PROPERTIES LABELS static TIMEOUT 1500 RUN_SERIAL TRUE)
+
+# deploy/: the systemd units (systemd-analyze verify and security, what each unit must say),
+# deploy/install into scratch roots (each role's tree, modes and owners, run twice it changes
+# nothing, edited configs kept, --uninstall / --purge), and the installed configs taken by the
+# real programs from the units' own command lines. Never touches this host's system.
+foreach(case units install configs)
+  add_test(NAME deploy_${case}_test
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/deploy/deploy_test.py ${case}
+                   --build ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy_${case}_test PROPERTIES LABELS deploy TIMEOUT 300 SKIP_RETURN_CODE 77)
+endforeach()
+# The installed stack (deploy/install as on a real host, in overlays of /etc, /var/lib and
+# /usr/local in a mount and network namespace) runs from the units' own command lines as the
+# ddpgfd user, serves, stops cleanly; under strace its syscalls stay inside the units' filters.
+add_test(NAME deploy_units_run_test
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/units_run_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(deploy_units_run_test PROPERTIES LABELS "deploy;netns" TIMEOUT 300 SKIP_RETURN_CODE 77)
