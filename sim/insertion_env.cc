@@ -122,7 +122,10 @@ std::vector<float> InsertionEnv::SetArmPose(const std::array<double, kArmDofs>& 
 }
 
 void InsertionEnv::StepPhysics(const std::array<double, kArmDofs>& joint_velocity) {
-  for (int k = 0; k < physics_per_control_; ++k) StepPhysicsOnce(joint_velocity);
+  for (int k = 0; k < physics_per_control_; ++k) {
+    StepPhysicsOnce(joint_velocity);
+    if (physics_observer_) physics_observer_();
+  }
 }
 
 void InsertionEnv::StepPhysicsOnce(const std::array<double, kArmDofs>& joint_velocity) {

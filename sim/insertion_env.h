@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -73,6 +74,9 @@ class InsertionEnv final : public Environment {
   // Sets the physics timestep (s; the model's is 2 ms) and with it
   // physics_per_control(). The robot driver's twin runs at 1 ms, one step per tick.
   void SetPhysicsTimestep(double seconds);
+  // Called after every physics step of StepPhysics (so of Step): a
+  // renderer's frames at the physics rate (ddpgfd render). Empty: none.
+  void SetPhysicsObserver(std::function<void()> observer) { physics_observer_ = std::move(observer); }
   int plug_body() const { return plug_body_; }
   std::vector<float> Observe() const;
 
@@ -111,6 +115,7 @@ class InsertionEnv final : public Environment {
   std::array<double, 4> socket_quat0_{};
   bool measured_ = false;  // Observe reports measured_tau_ (SetMeasuredArm)
   std::array<double, kArmDofs> measured_tau_{};
+  std::function<void()> physics_observer_;
   void PlaceSocket(std::mt19937_64& rng);
 };
 

@@ -185,3 +185,18 @@ endforeach()
 add_test(NAME deploy_units_run_test
          COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/units_run_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(deploy_units_run_test PROPERTIES LABELS "deploy;netns" TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# See what was learned: `ddpgfd eval` (the peg policy, a policy that never
+# moves, a trainer's own final evaluation repeated, bad input) and `ddpgfd
+# render` (frames, GIF, no GL context) as the built binary; `ddpgfd eval
+# --robot` through the gate and the twin in a network namespace.
+find_package(PNG REQUIRED)
+find_package(GIF REQUIRED)
+ddpgfd_add_test(eval_render_test SOURCES tools/eval_render_test.cc
+                DEPS ddpgfd::sim ddpgfd::core ddpgfd::nn ddpgfd::common PNG::PNG GIF::GIF nlohmann_json::nlohmann_json
+                LABELS sim TIMEOUT 180)
+add_dependencies(eval_render_test ddpgfd)
+add_test(NAME eval_robot_test COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run
+         ${PROJECT_SOURCE_DIR}/tests/tools/eval_robot_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(eval_robot_test PROPERTIES TIMEOUT 240 LABELS "integration;netns;safety" RUN_SERIAL TRUE
+                     SKIP_RETURN_CODE 77)

@@ -5,7 +5,8 @@
 // keys|clear` makes the robot bus's key file and clears a gate fault;
 // `ddpgfd robot-demo` drives the arm through the gate with the demonstrator;
 // `ddpgfd scene` publishes a real cell's socket pose and answers scene resets;
-// `ddpgfd security init DIR` makes the training domain's DDS Security credentials.
+// `ddpgfd security init DIR` makes the training domain's DDS Security credentials;
+// `ddpgfd eval` and `ddpgfd render` run a policy file's episodes and score or draw them.
 #include <spdlog/spdlog.h>
 
 #include <unistd.h>
@@ -21,6 +22,7 @@
 #include "msgs/robot_bus_auth.h"
 #include "tools/demos/demo_recorder.h"
 #include "tools/demos/robot_log_demos.h"
+#include "tools/eval/eval_commands.h"
 #include "tools/robot/operator_clear.h"
 #include "tools/robot/robot_demo.h"
 #include "tools/robot/robot_demos.h"
@@ -172,7 +174,10 @@ int main(int argc, char** argv) {
   for (CLI::App* cmd : {clear_cmd, demo_cmd, jog_cmd, scene_cmd, demos_cmd}) {
     cmd->add_option("--lcm-robot-url", robot_bus.lcm_robot_url, "LCM URL of the robot bus")->capture_default_str();
   }
+  // See what was learned: `ddpgfd eval` and `ddpgfd render` (tools/eval/eval_commands.h).
+  const eval::EvalCommands see_what_was_learned(app);
   if (auto code = ParseCommandLine(app, registry, argc, argv, train_cmd)) return *code;
+  if (auto code = see_what_was_learned.Run()) return *code;
   if (keys_cmd->parsed()) {
     return ExitCodeOf([&] {
       if (Status s = msgs::WriteNewKeyFile(keys_out); !s.ok()) throw StartupError(s.message());

@@ -1,0 +1,69 @@
+#include "tools/eval/policy_eval.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+#include "common/error.h"
+#include "core/policy.h"
+#include "nn/mlp.h"
+#include "sim/environment.h"
+#include "tools/train/train_outputs.h"
+
+namespace ddpgfd::eval {
+
+void EvalOptions::Validate() const {
+  if (policy.empty()) throw StartupError("--policy: a policy file is required");
+  if (episodes < 1 || episodes > 100000) throw StartupError("--episodes: must be in [1, 100000]");
+  if (seed < 0) throw StartupError("--seed: must be >= 0");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(policy, ec)) throw StartupError("--policy: " + policy + " is not a file");
+}
+
+EvalResult EvaluatePolicy(const EvalOptions& options) {
+  options.Validate();
+  auto env = sim::MakeEnvironment(options.task);  // throws naming --task
+  const core::Policy policy = core::LoadPolicyFile(options.policy, env->obs_dim(), env->act_dim());
+  nn::MlpWorkspace ws;
+  const train::ActFn act = [&](const std::vector<float>& obs, std::vector<float>& action) { policy.Act(obs, action, ws); };
+  train::TrainConfig c;  // Evaluate reads the task and the reward of its return
+  c.task = options.task;
+  c.reward = options.reward;
+  EvalResult r;
+  r.episodes = options.episodes;
+  r.first_episode_seed = train::FinalEvaluationSeed(options.seed);
+  const train::CurvePoint p = train::Evaluate(c, act, *env, options.episodes, r.first_episode_seed, &r.mean_success_steps);
+  r.success_rate = p.success_rate;
+  r.successes = static_cast<int32_t>(std::lround(p.success_rate * options.episodes));
+  r.mean_shaped = p.mean_shaped;
+  r.mean_return = p.mean_return;
+  return r;
+}
+
+std::string FormatEvalResult(const EvalOptions& options, const EvalResult& r) {
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "%s on %s: %.1f%% success (%d of %d episodes, seed %ld), %.1f steps per successful episode, "
+                "shaped reward at the end %.3f, mean %s return %.2f",
+                options.policy.c_str(), options.task.c_str(), 100.0 * r.success_rate, r.successes, r.episodes,
+                static_cast<long>(options.seed), r.mean_success_steps, r.mean_shaped,
+                std::string(core::Name(options.reward)).c_str(), r.mean_return);
+  return line;
+}
+
+nlohmann::json EvalResultJson(const EvalOptions& options, const EvalResult& r) {
+  return {{"policy", options.policy},
+          {"task", options.task},
+          {"env", "sim"},
+          {"seed", options.seed},
+          {"episodes", r.episodes},
+          {"successes", r.successes},
+          {"success_rate", r.success_rate},
+          {"mean_success_steps", r.mean_success_steps},
+          {"mean_final_shaped", r.mean_shaped},
+          {"reward", std::string(core::Name(options.reward))},
+          {"mean_return", r.mean_return}};
+}
+
+}  // namespace ddpgfd::eval
