@@ -129,6 +129,27 @@ class Env:
             shim.write_text(f"#!/bin/sh\necho \"{tool} $*\" >> {self.calls}\nexit 0\n")
             shim.chmod(0o755)
 
+    def freeze_build(self):
+        """A build tree of the test's own whose install rules copy a snapshot of the real one's
+        installed files: runs compared for idempotence then see the same programs even while
+        the real tree is rebuilt meanwhile (cmake --install leaves unchanged files alone, so a
+        rebuilt program would be a change)."""
+        stage = self.tmp / "frozen-stage"
+        r = subprocess.run(["cmake", "--install", str(self.build), "--prefix", "/usr/local"], capture_output=True,
+                           text=True, env=dict(os.environ, DESTDIR=str(stage)))
+        if r.returncode != 0:
+            raise RuntimeError(f"cmake --install {self.build}: {r.stdout}{r.stderr}")
+        frozen = self.tmp / "frozen-build"
+        frozen.mkdir()
+        rules = []
+        for f in sorted((stage / "usr/local").rglob("*")):
+            if f.is_file():
+                kind = "PROGRAM" if os.access(f, os.X_OK) else "FILE"
+                rel = f.parent.relative_to(stage / "usr/local")
+                rules.append(f'file(INSTALL DESTINATION "${{CMAKE_INSTALL_PREFIX}}/{rel}" TYPE {kind} FILES "{f}")')
+        (frozen / "cmake_install.cmake").write_text("\n".join(rules) + "\n")
+        self.build = frozen
+
     def install(self, destdir, *args, installer=None, expect=0, user=None):
         cmd = [str(installer or self.deploy / "install"), "--build-dir", str(self.build)]
         if destdir is not None:
@@ -190,6 +211,8 @@ SERVICES = {  # unit -> (its config files after common.toml, Restart=, real-time
     "ddpgfd-robot-actor.service": (["robot-actor.toml"], "no", False),
 }
 TARGETS = ["ddpgfd-training.target", "ddpgfd-robot.target"]
+# Services whose program sends no READY=1 / WATCHDOG=1 yet (units_run_test checks the others do).
+NOT_NOTIFYING = {"ddpgfd-mirror.service"}
 
 
 def instance_name(unit):
@@ -246,8 +269,12 @@ def test_units(env):
     for u, (configs, restart, realtime) in SERVICES.items():
         unit = read_unit(sysdir / u)
         s = lambda k: one(unit, "Service", k)  # noqa: E731
-        check(s("Type") == "notify" and s("NotifyAccess") == "main", f"{u}: Type=notify, NotifyAccess=main")
-        check(s("WatchdogSec") not in (None, "", "0", "infinity"), f"{u}: WatchdogSec= set ({s('WatchdogSec')})")
+        if u in NOT_NOTIFYING:
+            check(s("Type") == "exec" and s("WatchdogSec") is None,
+                  f"{u}: Type=exec, no WatchdogSec (its program does not speak the notify protocol yet)")
+        else:
+            check(s("Type") == "notify" and s("NotifyAccess") == "main", f"{u}: Type=notify, NotifyAccess=main")
+            check(s("WatchdogSec") not in (None, "", "0", "infinity"), f"{u}: WatchdogSec= set ({s('WatchdogSec')})")
         check(s("User") == "ddpgfd" and s("Group") == "ddpgfd" and s("DynamicUser") in (None, "no"),
               f"{u}: runs as the system user ddpgfd (not DynamicUser)")
         check(s("Restart") == restart, f"{u}: Restart={restart} (is {s('Restart')})")
@@ -295,6 +322,13 @@ def test_units(env):
 
 # ----------------------------------------------------------------- install
 def test_install(env):
+    # The real build tree's install rules give exactly the expected files.
+    r = env.install(env.tmp / "real-build", "--role", "all")
+    got, want = tree_files(env.tmp / "real-build"), expected_files(["learner", "actors", "robot"])
+    check(r.returncode == 0 and got == want, f"--role all from {env.build}: the expected tree"
+          + "".join(f"\n      missing {f}" for f in sorted(want - got))
+          + "".join(f"\n      extra   {f}" for f in sorted(got - want)))
+    env.freeze_build()
     # Each role alone, and all of them, into bare staging roots: exactly the expected files.
     for roles in (["learner"], ["actors"], ["robot"], ["learner", "actors", "robot"]):
         dest = env.tmp / ("bare-" + "-".join(roles))

@@ -7,8 +7,10 @@
 # the user from systemd-sysusers, real owners) without touching this one. Then every service
 # unit's ExecStart= (%i, %S expanded) runs with the unit's User=, StateDirectory= (made as
 # systemd makes it), NoNewPrivileges and, where this host allows raising them, its
-# LimitRTPRIO/LimitMEMLOCK; checks: each comes up and serves (its log says so), none dies,
-# each stops cleanly on SIGTERM (exit 0) and leaves its state in /var/lib/ddpgfd.
+# LimitRTPRIO/LimitMEMLOCK, and a NOTIFY_SOCKET (+ WATCHDOG_USEC) for a Type=notify unit;
+# checks: each comes up and serves (its log says so), sends READY=1 from its main process
+# (NotifyAccess=main) and, at WatchdogSec=2s, WATCHDOG=1; none dies; each stops cleanly on
+# SIGTERM (exit 0, STOPPING=1) and leaves its state in /var/lib/ddpgfd.
 # With strace installed, each program also runs under it: every syscall inside the units'
 # SystemCallFilter=@system-service, every socket family inside RestrictAddressFamilies=, no
 # writable+executable memory (MemoryDenyWriteExecute=yes) -- the hardening does not fight them.
@@ -70,10 +72,47 @@ command_of() {  # the unit's ExecStart=, specifiers expanded
   instance="${instance%.service}"
   key "$1" ExecStart | sed -e "s|%S|/var/lib|g" -e "s|%i|$instance|g"
 }
+# The manager's end of the notify protocol, for one unit: "PID MESSAGE" per line received
+# (the sender's pid from SCM_CREDENTIALS: NotifyAccess=main takes only the main process's).
+notify_listener() {  # notify_listener SOCKET OUT; sets $pid
+  python3 - "$1" "$2" << 'PY' &
+import os, socket, struct, sys
+path, out = sys.argv[1], sys.argv[2]
+s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+s.bind(path)
+os.chmod(path, 0o777)
+s.setsockopt(socket.SOL_SOCKET, socket.SO_PASSCRED, 1)
+with open(out, "a", buffering=1) as f:
+    while True:
+        msg, anc, _, _ = s.recvmsg(4096, socket.CMSG_SPACE(12))
+        pid = next((struct.unpack("3i", d)[0] for level, kind, d in anc
+                    if level == socket.SOL_SOCKET and kind == socket.SCM_CREDENTIALS), -1)
+        for line in msg.decode(errors="replace").splitlines():
+            f.write(f"{pid} {line}\n")
+PY
+  pid=$!
+}
+seconds_us() {  # "30s" / "2s" / "1min" -> microseconds
+  case "$1" in
+    *min) echo $((${1%min} * 60000000)) ;;
+    *ms) echo $((${1%ms} * 1000)) ;;
+    *s) echo $((${1%s} * 1000000)) ;;
+    *) echo $(($1 * 1000000)) ;;
+  esac
+}
+chmod 711 "$scratch"
+install -d -m 755 "$scratch/notify"
+notify=0          # run_unit gives the unit a NOTIFY_SOCKET (and WATCHDOG_USEC) when set
 run_unit() {  # run_unit UNIT LOG [WRAPPER...]: starts it as systemd would (near enough); sets $pid
   local unit="$1" log="$2"
   shift 2
-  local state user cmd limits=()
+  local state user cmd limits=() notify_env=()
+  if ((notify)) && [[ "$(key "$unit" Type)" == notify ]]; then
+    notify_listener "$scratch/notify/$unit.sock" "$scratch/notify/$unit.messages"
+    pids+=("$pid")
+    while [[ ! -S "$scratch/notify/$unit.sock" ]]; do sleep 0.1; done
+    notify_env=("NOTIFY_SOCKET=$scratch/notify/$unit.sock" "WATCHDOG_USEC=$(seconds_us "$(key "$unit" WatchdogSec)")")
+  fi
   state="$(key "$unit" StateDirectory)"
   user="$(key "$unit" User)"
   if [[ -n "$state" ]]; then
@@ -91,13 +130,14 @@ run_unit() {  # run_unit UNIT LOG [WRAPPER...]: starts it as systemd would (near
     fi
   fi
   user_wrap=(setpriv "--reuid=$user" "--regid=$user" --clear-groups --no-new-privs --)
-  (cd / && exec "$@" "${limits[@]}" "${user_wrap[@]}" "${cmd[@]}") > "$log" 2>&1 &
+  (cd / && exec env "${notify_env[@]}" "$@" "${limits[@]}" "${user_wrap[@]}" "${cmd[@]}") > "$log" 2>&1 &
   pid=$!
 }
 ((can_raise_limits)) || echo "note  this host cannot raise RLIMIT_RTPRIO (no CAP_SYS_RESOURCE): driver and gate run without real time"
 
-# 1. The stack, as the units run it.
+# 1. The stack, as the units run it, each Type=notify one with the manager's socket.
 declare -A pid_of
+notify=1
 for u in "${units[@]}"; do
   run_unit "$u" "$scratch/$u.log"
   pid_of[$u]=$pid
@@ -126,6 +166,15 @@ sleep 3
 for u in "${units[@]}"; do
   check "$u: still running" "kill -0 ${pid_of[$u]} 2> /dev/null"
 done
+for u in "${units[@]}"; do
+  [[ "$(key "$u" Type)" == notify ]] || continue
+  messages="$scratch/notify/$u.messages"
+  check "$u: READY=1 from its main process (Type=notify, NotifyAccess=main)" \
+    "grep -q '^${pid_of[$u]} READY=1\$' '$messages' && ! grep -qv '^${pid_of[$u]} ' '$messages'"
+  if (($(seconds_us "$(key "$u" WatchdogSec)") <= 2000000)); then
+    check "$u: WATCHDOG=1 arrives (WatchdogSec=$(key "$u" WatchdogSec))" "grep -q '^${pid_of[$u]} WATCHDOG=1\$' '$messages'"
+  fi
+done
 # Stop in the units' reverse order, as systemctl stop ddpgfd-robot.target / ddpgfd-training.target would.
 for ((i = ${#units[@]} - 1; i >= 0; i--)); do
   u="${units[$i]}"
@@ -134,7 +183,13 @@ for ((i = ${#units[@]} - 1; i >= 0; i--)); do
   wait "${pid_of[$u]}" || rc=$?
   check "$u: SIGTERM stops it cleanly (exit $rc)" "((rc == 0))"
 done
+for u in "${units[@]}"; do
+  [[ "$(key "$u" Type)" == notify ]] || continue
+  check "$u: STOPPING=1 when stopped" "grep -q '^${pid_of[$u]} STOPPING=1\$' '$scratch/notify/$u.messages'"
+done
+for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done   # the listeners
 pids=()
+notify=0
 check "the replay server's log is in its state directory" "[[ -s /var/lib/ddpgfd/replay/transitions.lcmlog ]]"
 check "the learner's checkpoint and policy are in its state directory" \
   "[[ -s /var/lib/ddpgfd/learner/checkpoints/latest.json && -s /var/lib/ddpgfd/learner/policy.nn ]]"
