@@ -15,6 +15,7 @@
 #include "common/config/config_checks.h"
 #include "common/error.h"
 #include "common/time.h"
+#include "common/process/process_identity.h"
 
 namespace ddpgfd::actor {
 
@@ -315,6 +316,9 @@ void ActorService::PublishStats(double steps_per_s, bool waiting) {
   s.utime = NowUtime();
   s.seq = stats_seq_++;
   s.actor_id = config_.actor_id;
+  s.host = ThisProcess().host;
+  s.pid = ThisProcess().pid;
+  s.start_utime = ThisProcess().start_utime;
   s.is_eval = config_.eval;
   s.env_steps_total = env_steps_.load();
   s.episodes_total = episodes_;

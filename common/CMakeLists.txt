@@ -1,6 +1,6 @@
 ddpgfd_add_library(common
   SOURCES time.cc logging.cc atomic_file.cc config/config_registry.cc config/config_checks.cc process/child_process.cc process/signal_wait.cc
-          process/run_service.cc process/systemd_notify.cc lcm_event_log.cc rt/realtime.cc rt/periodic_ticker.cc rt/latency_histogram.cc rt/wakeup.cc
+          process/run_service.cc process/systemd_notify.cc process/process_identity.cc lcm_event_log.cc rt/realtime.cc rt/periodic_ticker.cc rt/latency_histogram.cc rt/wakeup.cc
   DEPS spdlog::spdlog CLI11::CLI11 PkgConfig::TOMLPP PkgConfig::SYSTEMD Threads::Threads ${CMAKE_DL_LIBS})
 
 ddpgfd_add_library(bus

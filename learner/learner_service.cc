@@ -12,6 +12,7 @@
 #include "common/error.h"
 #include "common/time.h"
 #include "nn/param_file.h"
+#include "common/process/process_identity.h"
 
 namespace ddpgfd::learner {
 
@@ -161,6 +162,9 @@ void LearnerService::PublishStats(double updates_per_s, bool pretraining) {
   s.utime = NowUtime();
   s.seq = stats_seq_++;
   s.learner_id = config_.learner_id;
+  s.host = ThisProcess().host;
+  s.pid = ThisProcess().pid;
+  s.start_utime = ThisProcess().start_utime;
   s.learner_step = learner_.updates();
   s.pretraining = pretraining;
   s.policy_version = version_.load();

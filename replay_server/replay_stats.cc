@@ -8,6 +8,7 @@
 #include "common/time.h"
 #include "replay_server/priority_snapshot.h"
 #include "replay_server/replay_service.h"
+#include "common/process/process_identity.h"
 
 namespace ddpgfd::replay {
 
@@ -16,6 +17,9 @@ ddpgfd_msgs::replay_stats_t ReplayService::MakeStats() {
   ddpgfd_msgs::replay_stats_t s{};
   s.utime = NowUtime();
   s.seq = stats_seq_++;
+  s.host = ThisProcess().host;
+  s.pid = ThisProcess().pid;
+  s.start_utime = ThisProcess().start_utime;
   s.size = replay_->size();
   s.num_demos = replay_->num_demos();
   s.capacity = config_.capacity;

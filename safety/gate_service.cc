@@ -10,6 +10,7 @@
 #include "common/error.h"
 #include "common/time.h"
 #include "msgs/robot_bus_auth.h"
+#include "common/process/process_identity.h"
 
 namespace ddpgfd::safety {
 
@@ -149,7 +150,9 @@ void GateService::OnControl(const safety_control_t& m) {
 
 ddpgfd_msgs::safety_status_t GateService::MakeStatus(const LoopOutput& o, int64_t wall_now, int64_t mono_now_us) {
   safety_status_t s{};
-  s.pid = static_cast<int32_t>(getpid());
+  s.pid = ThisProcess().pid;
+  const std::string& host = ThisProcess().host;
+  std::copy_n(host.begin(), std::min(host.size(), sizeof(s.host) - 1), s.host);  // NUL-padded: s is zeroed
   s.state = static_cast<int8_t>(o.state);
   s.fault_code = static_cast<int32_t>(o.fault);
   s.state_since_utime = wall_now - (mono_now_us - o.state_since_us);

@@ -200,3 +200,10 @@ add_test(NAME eval_robot_test COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_
          ${PROJECT_SOURCE_DIR}/tests/tools/eval_robot_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(eval_robot_test PROPERTIES TIMEOUT 240 LABELS "integration;netns;safety" RUN_SERIAL TRUE
                      SKIP_RETURN_CODE 77)
+
+# `ddpgfd status`: the fleet model (rates, silence, restarts, hostile text) and the live view
+# against a running stack in a pseudo-terminal.
+ddpgfd_add_test(fleet_view_test SOURCES tools/fleet_view_test.cc DEPS ddpgfd::status_tools)
+add_test(NAME status_live_test COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run
+         ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/tools/status_live_test.py ${PROJECT_BINARY_DIR})
+set_tests_properties(status_live_test PROPERTIES TIMEOUT 300 LABELS "integration;netns")

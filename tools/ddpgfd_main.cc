@@ -6,7 +6,8 @@
 // `ddpgfd robot-demo` drives the arm through the gate with the demonstrator;
 // `ddpgfd scene` publishes a real cell's socket pose and answers scene resets;
 // `ddpgfd security init DIR` makes the training domain's DDS Security credentials;
-// `ddpgfd eval` and `ddpgfd render` run a policy file's episodes and score or draw them.
+// `ddpgfd eval` and `ddpgfd render` run a policy file's episodes and score or draw them;
+// `ddpgfd status` shows every process on the buses, live.
 #include <spdlog/spdlog.h>
 
 #include <unistd.h>
@@ -23,6 +24,7 @@
 #include "tools/demos/demo_recorder.h"
 #include "tools/demos/robot_log_demos.h"
 #include "tools/eval/eval_commands.h"
+#include "tools/status/status_command.h"
 #include "tools/robot/operator_clear.h"
 #include "tools/robot/robot_demo.h"
 #include "tools/robot/robot_demos.h"
@@ -176,8 +178,10 @@ int main(int argc, char** argv) {
   }
   // See what was learned: `ddpgfd eval` and `ddpgfd render` (tools/eval/eval_commands.h).
   const eval::EvalCommands see_what_was_learned(app);
+  const status::StatusCommand fleet_status(app);
   if (auto code = ParseCommandLine(app, registry, argc, argv, train_cmd)) return *code;
   if (auto code = see_what_was_learned.Run()) return *code;
+  if (auto code = fleet_status.Run()) return *code;
   if (keys_cmd->parsed()) {
     return ExitCodeOf([&] {
       if (Status s = msgs::WriteNewKeyFile(keys_out); !s.ok()) throw StartupError(s.message());

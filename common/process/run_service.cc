@@ -7,6 +7,7 @@
 #include "common/error.h"
 #include "common/logging.h"
 #include "common/process/signal_wait.h"
+#include "common/process/process_identity.h"
 
 namespace ddpgfd {
 
@@ -32,6 +33,7 @@ int RunService(int argc, char** argv, const ServiceSpec& spec, ConfigRegistry& r
   if (auto code = ParseCommandLine(app, registry, argc, argv)) return *code;
   return ExitCodeOf([&] {
     SetupLogging(spec.role ? spec.role() : spec.program, log_level);
+    (void)ThisProcess();  // its start time: now
     spdlog::info("effective config:\n{}", registry.Dump());
     run();
     return 0;
