@@ -5,6 +5,7 @@
 #include "common/bus/mirror.h"
 #include "common/process/run_service.h"
 #include "common/process/signal_wait.h"
+#include "common/process/systemd_notify.h"
 
 int main(int argc, char** argv) {
   using namespace ddpgfd;
@@ -23,7 +24,11 @@ int main(int argc, char** argv) {
     bus::Mirror mirror(bus, mirror_config);
     spdlog::info("mirroring {} channel(s) at <= {} Hz each onto {}", mirror.channels().size(),
                  mirror_config.max_rate_hz, bus_config.lcm_training_url);
-    WaitForTerminationSignal();
+    {
+      const ServiceNotifier notifier("mirroring " + std::to_string(mirror.channels().size()) + " channel(s)",
+                                     [&](int64_t max_age_us) { return mirror.heartbeat().age_us() < max_age_us; });
+      WaitForTerminationSignal();
+    }
     for (const auto& name : mirror.channels()) {
       const auto s = mirror.Stats(name);
       spdlog::info("{}: received {} forwarded {} skipped {} errors {} too large {}", name, s.received, s.forwarded,

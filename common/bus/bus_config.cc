@@ -104,7 +104,9 @@ void BusConfig::Validate() const {
   if (dds_domain_id < 0 || dds_domain_id > 230) {
     throw StartupError("bus.dds_domain_id: " + std::to_string(dds_domain_id) + " is not in [0, 230]");
   }
-  if (!dds_security.empty() && dds_security != "off") (void)DdsRole(dds_role);
+  // A role given is checked here; none is needed by a process that opens no DDS
+  // participant (the gate, the driver), and one that does fails when it opens it.
+  if (!dds_security.empty() && dds_security != "off" && !dds_role.empty()) (void)DdsRole(dds_role);
   channels.Validate();
 }
 

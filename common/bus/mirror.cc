@@ -103,6 +103,7 @@ void Mirror::OnMessage(Lane& lane, std::span<const uint8_t> payload) {
 void Mirror::FlushLoop() {
   MutexLock lock(mutex_);
   while (!stop_) {
+    heartbeat_.Beat();
     // Sleep until the earliest pending message is due.
     int64_t next_due = std::numeric_limits<int64_t>::max();
     const int64_t now = MonotonicNs();
@@ -118,7 +119,7 @@ void Mirror::FlushLoop() {
       }
     }
     if (next_due == std::numeric_limits<int64_t>::max()) {
-      lock.Wait(wake_);
+      lock.WaitFor(wake_, std::chrono::milliseconds(200));  // idle: still beats
     } else {
       lock.WaitFor(wake_, std::chrono::nanoseconds(next_due - now));
     }

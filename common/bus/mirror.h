@@ -9,8 +9,9 @@
 #include <vector>
 
 #include "common/bus/bus.h"
-#include "common/mutex.h"
 #include "common/config/config_registry.h"
+#include "common/mutex.h"
+#include "common/process/heartbeat.h"
 
 namespace ddpgfd::bus {
 
@@ -49,6 +50,8 @@ class Mirror {
   Mirror& operator=(const Mirror&) = delete;
 
   MirrorStats Stats(const std::string& channel) const EXCLUDES(mutex_);
+  // Beaten by the flush loop at least every 200 ms: the systemd watchdog's evidence.
+  const Heartbeat& heartbeat() const { return heartbeat_; }
   const std::vector<std::string>& channels() const { return config_.channels; }
 
  private:
@@ -64,6 +67,7 @@ class Mirror {
   // Fixed after construction; each Lane's contents are read and written under mutex_.
   std::map<std::string, std::unique_ptr<Lane>> lanes_;
   std::vector<Subscription> subscriptions_;
+  Heartbeat heartbeat_;
   std::thread flush_thread_;
 };
 

@@ -212,7 +212,7 @@ SERVICES = {  # unit -> (its config files after common.toml, Restart=, real-time
 }
 TARGETS = ["ddpgfd-training.target", "ddpgfd-robot.target"]
 # Services whose program sends no READY=1 / WATCHDOG=1 yet (units_run_test checks the others do).
-NOT_NOTIFYING = {"ddpgfd-mirror.service"}
+NOT_NOTIFYING = set()
 
 
 def instance_name(unit):
