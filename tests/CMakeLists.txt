@@ -105,9 +105,11 @@ set_tests_properties(log_bounded_test PROPERTIES TIMEOUT 300 LABELS "integration
 add_test(NAME exit_codes_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/exit_codes_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(exit_codes_test PROPERTIES TIMEOUT 300 LABELS integration)
 
-# Two hosts: namespaces joined by a veth pair (the script builds and removes them).
-add_test(NAME two_host_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/two_host_test.sh ${PROJECT_BINARY_DIR})
-set_tests_properties(two_host_test PROPERTIES TIMEOUT 400 LABELS "integration;netns")
+# Three hosts (a learning host, two actor hosts with two actors each), namespaces joined by
+# veth pairs on a bridge, every process from its installed unit's command line; one actor
+# host cut off and back: the others never wait, every batch stored exactly once.
+add_test(NAME three_host_test COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/three_host_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(three_host_test PROPERTIES TIMEOUT 400 LABELS "integration;netns;deploy" SKIP_RETURN_CODE 77)
 
 # Learning core.
 ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)

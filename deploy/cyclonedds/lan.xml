@@ -8,7 +8,7 @@
        <NetworkInterface name="enp3s0"/>.
      - Discovery: multicast by default. Where multicast does not pass between
        the hosts (another subnet, a switch that drops it), list every host of
-       the stack as a peer and turn multicast off (tests/integration/two_host_test.sh
+       the stack as a peer and turn multicast off (tests/integration/three_host_test.sh
        runs that way):
          <General>... <AllowMulticast>false</AllowMulticast> </General>
          <Discovery>... <Peers><Peer address="10.0.0.1"/><Peer address="10.0.0.2"/></Peers> </Discovery>

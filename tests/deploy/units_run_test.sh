@@ -17,6 +17,8 @@
 set -euo pipefail
 build="$(cd "${1:?usage: units_run_test.sh BUILD_DIR}" && pwd)"
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+# shellcheck source=tests/deploy/unit_lib.sh
+source "$repo/tests/deploy/unit_lib.sh"
 
 if [[ "${DDPGFD_IN_MOUNTNS:-}" != 1 ]]; then
   [[ $(id -u) -eq 0 ]] || { echo "units_run_test: needs root; skipped"; exit 77; }
@@ -35,14 +37,7 @@ trap cleanup EXIT
 failures=0
 check() { if eval "$2"; then echo "ok    $1"; else echo "FAIL  $1"; failures=$((failures + 1)); fi; }
 
-mount --make-rprivate /
-for d in /etc /var/lib /usr/local; do
-  name="${d//\//_}"
-  mkdir -p "$scratch/$name/upper" "$scratch/$name/work"
-  mount -t overlay overlay -o "lowerdir=$d,upperdir=$scratch/$name/upper,workdir=$scratch/$name/work" "$d"
-done
-[[ -d /run/systemd ]] && mount -t tmpfs tmpfs /run/systemd      # no systemd here: no systemctl
-mount --bind /proc/sys /proc/sys && mount -o remount,bind,ro /proc/sys
+overlay_system "$scratch"
 unset CYCLONEDDS_URI                                            # the configs say which
 
 # A real install (as root, no DESTDIR), twice.
@@ -63,15 +58,6 @@ units=(ddpgfd-replay.service ddpgfd-learner.service ddpgfd-actor@0.service ddpgf
        ddpgfd-robot-actor.service)
 can_raise_limits=0
 prlimit --pid $$ --rtprio=80:80 2> /dev/null && can_raise_limits=1
-key() {  # key UNIT KEY: the unit file's last value of KEY
-  local file="/etc/systemd/system/${1/@*./@.}"
-  { grep "^$2=" "$file" || true; } | tail -1 | cut -d= -f2-
-}
-command_of() {  # the unit's ExecStart=, specifiers expanded
-  local instance="${1#*@}"
-  instance="${instance%.service}"
-  key "$1" ExecStart | sed -e "s|%S|/var/lib|g" -e "s|%i|$instance|g"
-}
 # The manager's end of the notify protocol, for one unit: "PID MESSAGE" per line received
 # (the sender's pid from SCM_CREDENTIALS: NotifyAccess=main takes only the main process's).
 notify_listener() {  # notify_listener SOCKET OUT; sets $pid
