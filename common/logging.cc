@@ -20,7 +20,8 @@ namespace {
 // syslog priority (sd-daemon(3)), so `journalctl -p warning` filters by level.
 class JournalPriorityFlag : public spdlog::custom_flag_formatter {
  public:
-  void format(const spdlog::details::log_msg& msg, const std::tm& /*tm*/, spdlog::memory_buf_t& dest) override {
+  void format(const spdlog::details::log_msg& msg, const std::tm& /*tm*/,
+              spdlog::memory_buf_t& dest) override {
     const char* prefix = "<6>";
     switch (msg.level) {
       case spdlog::level::trace:
@@ -33,7 +34,9 @@ class JournalPriorityFlag : public spdlog::custom_flag_formatter {
     }
     dest.append(prefix, prefix + 3);
   }
-  std::unique_ptr<custom_flag_formatter> clone() const override { return std::make_unique<JournalPriorityFlag>(); }
+  [[nodiscard]] std::unique_ptr<custom_flag_formatter> clone() const override {
+    return std::make_unique<JournalPriorityFlag>();
+  }
 };
 
 }  // namespace
@@ -42,6 +45,7 @@ bool StderrIsJournal() {
   // systemd sets JOURNAL_STREAM to "DEVICE:INODE" of the stream it connected
   // to stderr; a child whose stderr was redirected elsewhere inherits the
   // variable but not the stream, hence the comparison (systemd.exec(5)).
+  // NOLINTNEXTLINE(concurrency-mt-unsafe): read at start-up, nothing sets it
   const char* stream = std::getenv("JOURNAL_STREAM");
   if (stream == nullptr) return false;
   unsigned long long dev = 0, ino = 0;

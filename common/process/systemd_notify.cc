@@ -21,8 +21,11 @@ void Notify(const std::string& state) {
 
 }  // namespace
 
-ServiceNotifier::ServiceNotifier(const std::string& status, Alive alive) : alive_(std::move(alive)) {
-  if (std::getenv("NOTIFY_SOCKET") == nullptr) return;
+ServiceNotifier::ServiceNotifier(const std::string& status, Alive alive)
+    // Read once, at start-up: nothing in a service sets the environment.
+    // NOLINTNEXTLINE(concurrency-mt-unsafe)
+    : alive_(std::move(alive)), under_systemd_(std::getenv("NOTIFY_SOCKET") != nullptr) {
+  if (!under_systemd_) return;
   uint64_t watchdog_us = 0;
   // > 0 only when WATCHDOG_USEC is set and WATCHDOG_PID (if set) is this process.
   if (sd_watchdog_enabled(0, &watchdog_us) > 0) ping_interval_us_ = static_cast<int64_t>(watchdog_us / 2);
@@ -42,11 +45,11 @@ ServiceNotifier::~ServiceNotifier() {
   }
   wake_.notify_all();
   if (pinger_.joinable()) pinger_.join();
-  if (std::getenv("NOTIFY_SOCKET") != nullptr) Notify("STOPPING=1");
+  if (under_systemd_) Notify("STOPPING=1");
 }
 
 void ServiceNotifier::Status(const std::string& status) {
-  if (std::getenv("NOTIFY_SOCKET") != nullptr) Notify("STATUS=" + status);
+  if (under_systemd_) Notify("STATUS=" + status);
 }
 
 void ServiceNotifier::PingLoop() {

@@ -38,6 +38,7 @@ class ServiceNotifier {
   void PingLoop();
 
   Alive alive_;
+  bool under_systemd_;  // NOTIFY_SOCKET was set
   int64_t ping_interval_us_ = 0;
   Mutex mutex_;
   std::condition_variable wake_;

@@ -115,7 +115,8 @@ void FleetView::Observe(const ddpgfd_msgs::replay_stats_t& m, int64_t now_utime)
 
 void FleetView::Observe(const ddpgfd_msgs::safety_status_t& m, int64_t now_utime) {
   const auto* host = reinterpret_cast<const char*>(m.host);
-  Entry& e = Find("safety", m.source_id, std::string(host, strnlen(host, sizeof(m.host))), m.pid, m.session_id, now_utime);
+  const std::string host_name(host, strnlen(host, sizeof(m.host)));
+  Entry& e = Find("safety", m.source_id, host_name, m.pid, m.session_id, now_utime);
   ProcessRow& r = e.row;
   const auto state = static_cast<safety::GateState>(m.state);
   r.state = safety::StateName(state);
