@@ -22,7 +22,11 @@ namespace ddpgfd::actor {
 namespace {
 
 std::unique_ptr<sim::Environment> MakeActorEnvironment(bus::Bus& bus, const ActorServiceConfig& c, Heartbeat* heartbeat) {
-  if (c.env == "robot") return std::make_unique<RobotEnvironment>(bus, c.task, c.actor_id, c.robot, heartbeat);
+  if (c.env == "robot") {
+    RobotEnvironmentConfig robot = c.robot;
+    robot.hold_at_goal = c.eval || core::EndsOnSuccess(c.reward);
+    return std::make_unique<RobotEnvironment>(bus, c.task, c.actor_id, robot, heartbeat);
+  }
   return sim::MakeEnvironment(c.task);
 }
 
@@ -460,10 +464,14 @@ void ActorService::Run() {
       report.final_shaped = r.shaped_reward;
       obs = r.obs;
       ++env_steps_;
-      if (r.terminated || r.truncated) {
-        episode.terminated = r.terminated;
-        report.success = r.success;
-        if (r.success) report.steps_to_success = t + 1;
+      // Under the shaped reward a training episode runs on past the goal
+      // (sim::EndOfEpisode); its success is the first step there.
+      if (r.success && !report.success) {
+        report.success = true;
+        report.steps_to_success = t + 1;
+      }
+      if (const sim::EpisodeEnd end = sim::EndOfEpisode(r, config_.reward, /*stop_at_goal=*/config_.eval); end.over) {
+        episode.terminated = end.terminal;
         break;
       }
     }

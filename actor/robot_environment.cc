@@ -444,8 +444,8 @@ sim::StepResult RobotEnvironment::Step(const std::vector<float>& action) {
   result.shaped_reward = static_cast<float>(r.shaped);
   result.success = r.success;
   result.terminated = r.success;
-  result.truncated = !r.success && steps_ >= max_steps();
-  if (result.terminated || result.truncated) Hold();
+  result.truncated = steps_ >= max_steps();
+  if ((result.terminated && config_.hold_at_goal) || result.truncated) Hold();
   return result;
 }
 

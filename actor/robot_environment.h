@@ -30,6 +30,9 @@ struct RobotEnvironmentConfig {
   double scene_timeout_s = 10.0;   // twin: a scene reset unanswered this long is logged (and asked again)
   double start_timeout_s = 30.0;   // waiting for the gate and the driver at start
   double max_state_age_s = 0.05;   // a ROBOT_STATE older than this when acting aborts the episode
+  // Not a key: the actor sets it from --reward (sim::EndOfEpisode). True: the
+  // arm is held at the goal, which ends the episode; false (shaped): it acts on.
+  bool hold_at_goal = true;
 
   void Validate() const;  // throws StartupError naming the robot.* key
 };
@@ -52,7 +55,8 @@ void RegisterRobotEnvironmentConfig(ConfigRegistry& registry, RobotEnvironmentCo
 // re-places the real one) and waits for the answer. While it waits it sends
 // zero velocities, so the gate holds the arm at rest.
 // Step: one command, one control period, the newest state. An episode ends
-// at success (the arm is then held) or after kMaxSteps (5 s); one the gate
+// after kMaxSteps (5 s), or at success under the sparse reward (the arm is
+// then held; hold_at_goal); one the gate
 // faults or restarts in, or whose state goes stale, is aborted (not data).
 class RobotEnvironment final : public sim::Environment {
  public:

@@ -131,9 +131,7 @@ void ReplayService::LoadDemos() {
   replay_ = std::make_unique<PrioritizedReplay>(rc);
   for (auto& set : sets) {
     for (core::Episode episode : set.episodes) {
-      if (config_.reward == core::RewardKind::kShaped) {
-        for (auto& step : episode.steps) step.r = step.shaped;
-      }
+      core::UseTrainingReward(episode, config_.reward);
       for (const auto& t : core::BuildTransitions(episode, config_.n_step, static_cast<float>(config_.gamma), true, -1)) {
         (void)replay_->AddDemo(t);  // the region was sized for every demonstration step
       }

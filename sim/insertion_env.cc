@@ -166,7 +166,7 @@ StepResult InsertionEnv::Step(const std::vector<float>& action) {
   result.shaped_reward = static_cast<float>(r.shaped);
   result.success = r.success;
   result.terminated = r.success;
-  result.truncated = !r.success && steps_ >= kMaxSteps;
+  result.truncated = steps_ >= kMaxSteps;
   return result;
 }
 
@@ -185,12 +185,7 @@ InsertionEnv::Rewards InsertionEnv::ComputeRewards() const {
   r.goal_distance = goal;
   r.success = goal < spec_.sparse_eps;
   r.sparse = r.success ? 10.0 : 0.0;
-  // Shaped (two phases): c_g = min(goal, |g - o|); c_o = I(c_g >= |g - o|) |o - x|;
-  // r = min(1, max(0, -alpha log(beta (c_o + c_g)))).
-  const double c_g = std::min(goal, opening_to_goal);
-  const double c_o = c_g >= opening_to_goal ? to_opening : 0.0;
-  const double c = std::max(c_o + c_g, 1e-9);
-  r.shaped = std::clamp(-spec_.shaped_alpha * std::log(spec_.shaped_beta * c), 0.0, 1.0);
+  r.shaped = ShapedReward(spec_, goal, opening_to_goal, to_opening);
   return r;
 }
 

@@ -26,8 +26,9 @@ namespace ddpgfd::sim {
 //   [21, 24) socket position (m, world), [24, 28) socket orientation (quaternion w x y z)
 //   [28, 31) plug position (m, world),   [31, 35) plug orientation (quaternion w x y z)
 // Episode: kMaxSteps control steps (5 s). Rewards as the paper defines them
-// (docs/SIMULATION.md): sparse +10 when sum_i W_g |g_i - x_i| < eps, which
-// ends the episode; shaped in [0, 1], computed every step either way.
+// (docs/SIMULATION.md): sparse +10 when sum_i W_g |g_i - x_i| < eps (the goal:
+// `terminated`); shaped in [0, 1], computed every step either way. Whether the
+// goal ends the episode depends on the reward that trains (EndOfEpisode).
 class InsertionEnv final : public Environment {
  public:
   static constexpr double kControlPeriod = 1.0 / 6.0;  // s: the agent acts at 6 Hz

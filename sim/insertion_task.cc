@@ -1,5 +1,6 @@
 #include "sim/insertion_task.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -9,7 +10,12 @@ namespace ddpgfd::sim {
 
 namespace {
 
-InsertionTaskSpec Task(const std::string& name, int sites, double eps, double c_zero, double c_one) {
+// c_one = eps / 2: the shaped reward is at its maximum only well inside the
+// goal, so that no state outside it pays as much per step as being inserted
+// (at c = eps it is ~0.86; with c_one above eps, hovering just outside the goal
+// paid the full reward: docs/SIMULATION.md "When an episode ends").
+InsertionTaskSpec Task(const std::string& name, int sites, double eps, double c_zero) {
+  const double c_one = eps / 2.0;
   InsertionTaskSpec t;
   t.name = name;
   t.model_file = name + ".xml";
@@ -24,7 +30,7 @@ InsertionTaskSpec Task(const std::string& name, int sites, double eps, double c_
   }
   t.sparse_eps = eps;
   // Shaped: r = 0 where c_o + c_g >= c_zero (beyond the start), r = 1 where
-  // it is <= c_one (about eps): beta = 1 / c_zero, alpha = 1 / ln(c_zero / c_one).
+  // it is <= c_one: beta = 1 / c_zero, alpha = 1 / ln(c_zero / c_one).
   t.shaped_beta = 1.0 / c_zero;
   t.shaped_alpha = 1.0 / std::log(c_zero / c_one);
   return t;
@@ -33,15 +39,15 @@ InsertionTaskSpec Task(const std::string& name, int sites, double eps, double c_
 std::map<std::string, InsertionTaskSpec> MakeTasks() {
   std::map<std::string, InsertionTaskSpec> tasks;
   // Peg: two sites on the axis (its spin does not matter). Start c ~ 0.38.
-  tasks["peg"] = Task("peg", 2, 0.01, 0.6, 0.012);
+  tasks["peg"] = Task("peg", 2, 0.01, 0.6);
   // Drive: three sites along the leading edge, so its turn about the axis
   // matters; the bay turns by up to +-0.3 rad. Start c ~ 0.6.
-  tasks["drive"] = Task("drive", 3, 0.015, 0.9, 0.018);
+  tasks["drive"] = Task("drive", 3, 0.015, 0.9);
   tasks["drive"].socket_range_yaw = 0.3;
   // Clip: both prong tips and the body's end. Start c ~ 0.56.
-  tasks["clip"] = Task("clip", 3, 0.012, 0.85, 0.014);
+  tasks["clip"] = Task("clip", 3, 0.012, 0.85);
   // Cable: the plug at the cable's end, two sites on its axis. Start c ~ 0.3.
-  tasks["cable"] = Task("cable", 2, 0.01, 0.6, 0.012);
+  tasks["cable"] = Task("cable", 2, 0.01, 0.6);
   return tasks;
 }
 
@@ -51,6 +57,14 @@ const std::map<std::string, InsertionTaskSpec>& Tasks() {
 }
 
 }  // namespace
+
+double ShapedReward(const InsertionTaskSpec& spec, double goal, double opening_to_goal, double to_opening) {
+  // c_g = min(goal, |g - o|); c_o = I(c_g >= |g - o|) |o - x|.
+  const double c_g = std::min(goal, opening_to_goal);
+  const double c_o = c_g >= opening_to_goal ? to_opening : 0.0;
+  const double c = std::max(c_o + c_g, 1e-9);  // at the goal itself log(0) would be -inf: r = 1 either way
+  return std::clamp(-spec.shaped_alpha * std::log(spec.shaped_beta * c), 0.0, 1.0);
+}
 
 bool IsInsertionTask(const std::string& name) { return Tasks().count(name) > 0; }
 

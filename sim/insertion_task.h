@@ -29,6 +29,13 @@ struct InsertionTaskSpec {
   double home_noise = 0.02;        // rad
 };
 
+// The paper's shaped reward from the weighted distance sums of a state
+// (docs/SIMULATION.md): goal = sum W_g |g_i - x_i|, opening_to_goal =
+// sum W_o |g_i - o_i|, to_opening = sum W_o |o_i - x_i|. Two phases: above the
+// opening c = c_o + c_g is the distance to the opening plus the depth; inside,
+// the distance to the goal. r = min(1, max(0, -alpha log(beta c))).
+double ShapedReward(const InsertionTaskSpec& spec, double goal, double opening_to_goal, double to_opening);
+
 // The four tasks; throws StartupError naming --task for an unknown one.
 const InsertionTaskSpec& GetInsertionTask(const std::string& name);
 bool IsInsertionTask(const std::string& name);

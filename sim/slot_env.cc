@@ -48,7 +48,7 @@ StepResult SlotEnv::Step(const std::vector<float>& action) {
   r.obs = {x_, y_};
   r.success = y_ <= kGoalDepth;
   r.terminated = r.success;
-  r.truncated = !r.terminated && steps_ >= kMaxSteps;
+  r.truncated = steps_ >= kMaxSteps;
   r.sparse_reward = r.success ? 10.0f : 0.0f;
   r.shaped_reward = Shaped(x_, y_);
   return r;

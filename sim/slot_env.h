@@ -16,7 +16,8 @@ namespace ddpgfd::sim {
 //
 // Observation (2): x, y. Action (2): velocity in [-1, 1]^2, times kStep per step
 // (kinematic: positions clamp at walls). Episode: kMaxSteps steps.
-// Sparse reward: +10 on reaching the goal, and the episode ends. Shaped: in
+// Sparse reward: +10 on reaching the goal (which ends the episode under the
+// sparse reward: EndOfEpisode). Shaped: in
 // [0, 1]: 0.5 (1 - d_gap / 1.5) above the wall, 0.5 + 0.5 depth / |kGoalDepth| inside.
 class SlotEnv final : public Environment {
  public:

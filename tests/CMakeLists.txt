@@ -115,6 +115,7 @@ set_tests_properties(three_host_test PROPERTIES TIMEOUT 400 LABELS "integration;
 ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
 ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.cc DEPS ddpgfd::replay)
 ddpgfd_add_test(actor_service_test SOURCES actor/actor_service_test.cc DEPS ddpgfd::actor_service LABELS sim)
+ddpgfd_add_test(rate_limiter_test SOURCES replay/rate_limiter_test.cc DEPS ddpgfd::replay)
 ddpgfd_add_test(replay_persistence_test SOURCES replay/replay_persistence_test.cc DEPS ddpgfd::replay_service)
 ddpgfd_add_test(durable_acks_test SOURCES replay/durable_acks_test.cc DEPS ddpgfd::replay_service ddpgfd::msgs)
 ddpgfd_add_test(same_data_test SOURCES replay/same_data_test.cc DEPS ddpgfd::replay ddpgfd::msgs)
@@ -149,6 +150,7 @@ set_tests_properties(gate_loop_allocations_test PROPERTIES ENVIRONMENT "LD_PRELO
 add_dependencies(gate_loop_allocations_test ddpgfd_malloc_counter)
 
 ddpgfd_add_test(insertion_env_test SOURCES sim/insertion_env_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)
+ddpgfd_add_test(rewards_test SOURCES sim/rewards_test.cc DEPS ddpgfd::sim LABELS sim TIMEOUT 300)
 ddpgfd_add_test(demo_log_test SOURCES msgs/demo_log_test.cc DEPS ddpgfd::demos LABELS sim)
 ddpgfd_add_test(robot_log_demos_test SOURCES tools/robot_log_demos_test.cc DEPS ddpgfd::demos LABELS sim)
 ddpgfd_add_test(scene_tool_test SOURCES tools/scene_tool_test.cc DEPS ddpgfd::robot_tools)

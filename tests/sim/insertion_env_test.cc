@@ -170,7 +170,9 @@ TEST_P(InsertionTaskTest, ShapedRewardStaysInUnitIntervalAndRisesAlongADemonstra
     }
     EXPECT_EQ(drops, 0) << "seed " << seed;
     EXPECT_LT(e.steps.front().shaped_reward, 0.35f);
-    EXPECT_GT(e.steps.back().shaped_reward, 0.95f);
+    // Just under eps at the last step: r(eps) = ln(2 c_zero / (2 eps)) / ln(2 c_zero / eps), 0.853 - 0.862
+    // for the four tasks (rewards_test), and more the deeper the plug went.
+    EXPECT_GT(e.steps.back().shaped_reward, 0.85f);
   }
 }
 

@@ -76,9 +76,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   // normalised when sampled.
   if (!demo_set.episodes.empty()) {
     for (core::Episode episode : demo_set.episodes) {
-      for (auto& step : episode.steps) {
-        if (c.reward == core::RewardKind::kShaped) step.r = step.shaped;
-      }
+      core::UseTrainingReward(episode, c.reward);
       for (const auto& t : core::BuildTransitions(episode, c.n_step, c.learner.gamma, true, -1)) {
         if (!replay.AddDemo(t).has_value()) throw StartupError("--demos: more demonstration steps than the demonstration region holds");
       }
@@ -144,8 +142,8 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
       const auto r = env->Step(action);
       episode.steps.push_back({obs, action, TrainingReward(c, r), r.shaped_reward});
       obs = r.obs;
-      if (r.terminated || r.truncated) {
-        episode.terminated = r.terminated;
+      if (const sim::EpisodeEnd end = sim::EndOfEpisode(r, c.reward); end.over) {
+        episode.terminated = end.terminal;
         episode.final_obs = obs;
         for (const auto& t : core::BuildTransitions(episode, c.n_step, c.learner.gamma, false, learner.updates())) {
           replay.Add(t);

@@ -32,7 +32,7 @@ CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& en
       const auto r = env.Step(action);
       ret += TrainingReward(c, r);
       obs = r.obs;
-      if (r.terminated || r.truncated) {
+      if (sim::EndOfEpisode(r, c.reward, /*stop_at_goal=*/true).over) {  // success is what is measured
         p.mean_shaped += r.shaped_reward;
         if (r.success) {
           ++successes;
