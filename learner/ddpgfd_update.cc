@@ -117,10 +117,23 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
   critic_.ZeroGrads();
   critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/true, /*input_grad=*/false);
   critic_.AddL2Grad(config_.lambda2);
+  // For the priorities: grad_a Q(s_i, a_i) at the stored action, as the paper
+  // writes it -- one more backward pass of the critic at the same forward
+  // (output gradient 1 per item), before anything steps.
+  if (priorities != nullptr) {
+    dq_.setOnes();
+    critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/false);
+    grad_a_ = critic_ws_.input_grad.bottomRows(act);
+  }
 
   // Actor: L = -mean_i Q(s_i, pi(s_i)) + lambda2 L2reg(pi); the gradient flows
   // through the critic's input (its parameters are not touched). Both losses
   // use the parameters of this update's start; both networks then step.
+  // Unweighted by the importance weights (a choice; the paper says only
+  // "updates to the network are weighted"): the weights undo the sampling
+  // bias of the critic's regression targets; the actor climbs Q on whatever
+  // states the batch holds, and weighting it would mostly shrink its step on
+  // the demonstrations, which ε_D makes the most sampled. Not measured.
   critic_in_.bottomRows(act) = actor_.Forward(batch.s, actor_ws_);
   const nn::Matrix& q_pi = critic_.Forward(critic_in_, critic_ws_);
   m.actor_loss = -q_pi.mean() + config_.lambda2 * actor_.L2Norm2Half();
@@ -133,11 +146,11 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
   critic_adam_.Step(critic_.params(), critic_.grads());
   if (update_actor) actor_adam_.Step(actor_.params(), actor_.grads());
 
-  // Priorities: p_i = delta_1^2 + lambda3 |grad_a Q(s_i, pi(s_i))|^2 + eps (+ eps_D).
+  // Priorities: p_i = delta_1^2 + lambda3 |grad_a Q(s_i, a_i)|^2 + eps (+ eps_D).
   if (priorities != nullptr) {
     priorities->resize(static_cast<size_t>(B));
     for (int i = 0; i < B; ++i) {
-      const double grad_a_sq = static_cast<double>(dpi_.col(i).squaredNorm()) / (inv_b * inv_b);
+      const double grad_a_sq = static_cast<double>(grad_a_.col(i).squaredNorm());
       (*priorities)[static_cast<size_t>(i)] = td1_[i] * td1_[i] + config_.lambda3 * grad_a_sq + config_.eps +
                                                (batch.is_demo[i] > 0.5f ? config_.eps_demo : 0.0f);
     }

@@ -53,9 +53,11 @@ class DdpgfdLearner {
   explicit DdpgfdLearner(const DdpgfdConfig& config);
 
   // One update on a minibatch (weights in batch.weight). Writes one new priority
-  // per item: delta_1^2 + lambda3 |grad_a Q(s, pi(s))|^2 + eps (+ eps_demo).
-  // update_actor = false steps the critic only (critic pre-training on
-  // demonstrations); the priorities still use grad_a Q at pi(s).
+  // per item: delta_1^2 + lambda3 |grad_a Q(s_i, a_i)|^2 + eps (+ eps_demo),
+  // the action gradient at the stored action a_i (the paper's formula; it
+  // costs one more backward pass of the critic, only when priorities are asked
+  // for). update_actor = false steps the critic only (critic pre-training on
+  // demonstrations).
   UpdateMetrics Update(const core::TransitionBatch& batch, std::vector<double>* priorities, bool update_actor = true);
 
   // Supervised imitation step (the behaviour-cloning baseline): L2 between
@@ -96,7 +98,7 @@ class DdpgfdLearner {
   int64_t updates_ = 0;
   // Workspaces: reused every update, so steady-state updates allocate nothing.
   nn::MlpWorkspace actor_ws_, critic_ws_, target_actor_ws_, target_critic_ws_, act_ws_;
-  nn::Matrix critic_in_, target_in_, dq_, dpi_;
+  nn::Matrix critic_in_, target_in_, dq_, dpi_, grad_a_;
   nn::Vector target_q1_, target_qn_, td1_, tdn_;
 };
 

@@ -111,6 +111,44 @@ TEST(DdpgfdUpdate, HandComputedLossesGradientsAndPriorities) {
   EXPECT_NEAR(learner.critic().params()[0], kW1 - 1e-3 * (gc[0] > 0 ? 1 : -1), 1e-6);
 }
 
+// A critic non-linear in the action, Q(s, a) = v relu(w_s s + w_a a + b1) + b2
+// (one hidden ReLU unit), so that grad_a Q at the stored action and at pi(s)
+// differ: grad_a Q = v w_a where w_s s + w_a a + b1 > 0, else 0.
+TEST(DdpgfdUpdate, PriorityTakesTheActionGradientAtTheStoredAction) {
+  DdpgfdConfig c = HandConfig();
+  c.critic_hidden = {1};
+  DdpgfdLearner learner(c);
+  constexpr float kWs = 1.0f, kWa = 2.0f, kV = 3.0f;
+  learner.mutable_actor().params() << static_cast<float>(kU), static_cast<float>(kC);  // pi(s) = tanh(0.5 s + 0.1)
+  learner.mutable_critic().params() << kWs, kWa, 0.0f, kV, 0.0f;  // W1 = [w_s w_a], b1, v, b2
+  learner.SyncTargets();
+  core::TransitionBatch b;
+  b.Resize(1, 1, 2);
+  // Both items reach the goal (no bootstrap): R_1 = r.
+  b.s << 1.0f, -1.0f;
+  b.a << -0.8f, 0.8f;
+  b.r << 1.0f, 0.0f;
+  b.s_next << 0.0f, 0.0f;
+  b.done << 1.0f, 1.0f;
+  b.n_step_return << 1.0f, 0.0f;
+  b.s_n << 0.0f, 0.0f;
+  b.gamma_n << 0.5f, 0.5f;
+  b.n_step_done << 1.0f, 1.0f;
+  b.is_demo << 1.0f, 0.0f;
+  b.weight << 1.0f, 1.0f;
+  std::vector<double> priorities;
+  learner.Update(b, &priorities);
+  // Item 0: s = 1, a = -0.8: pre = 1 - 1.6 = -0.6 < 0, so Q = 0 and grad_a Q = 0
+  //   (at pi(1) = tanh(0.6) = 0.537 the unit is on: it would be 6).
+  //   p = (1 - 0)^2 + 0 + 1e-3 + 0.1 (a demonstration) = 1.101.
+  // Item 1: s = -1, a = 0.8: pre = -1 + 1.6 = 0.6 > 0, so Q = 1.8 and grad_a Q = 6
+  //   (at pi(-1) = tanh(-0.4) = -0.380 the unit is off: it would be 0).
+  //   p = (0 - 1.8)^2 + 6^2 + 1e-3 = 39.241.
+  ASSERT_EQ(priorities.size(), 2u);
+  EXPECT_NEAR(priorities[0], 1.101, 1e-4);
+  EXPECT_NEAR(priorities[1], 39.241, 1e-4);
+}
+
 TEST(DdpgfdUpdate, TargetsReplacedEveryNPrimeUpdates) {
   DdpgfdLearner learner(HandConfig());  // N' = 2
   SetHandParams(learner);
