@@ -1,5 +1,5 @@
-// The replay server's pieces that decide what survives and how fast data
-// flows: the rate limiter, the transition log, the priority snapshots.
+// The replay server's pieces that decide what survives: the transition log,
+// the priority snapshots (the rate limiter: rate_limiter_test.cc).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -7,61 +7,18 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <random>
 #include <tuple>
 #include <vector>
 
 #include "common/error.h"
 #include "common/lcm_event_log.h"
 #include "replay_server/priority_snapshot.h"
-#include "replay_server/rate_limiter.h"
 #include "replay_server/replay_log.h"
 
 namespace ddpgfd::replay {
 namespace {
 
 namespace fs = std::filesystem;
-
-TEST(RateLimiter, HoldsTheRatioAgainstAFastInserter) {
-  RateLimiter limiter({/*replay_ratio=*/40.0, /*min_size=*/100, /*tolerance=*/0.1});
-  EXPECT_FALSE(limiter.CanSample());  // under min_size
-  std::mt19937_64 rng(3);
-  std::uniform_int_distribution<int64_t> episode(5, 30);
-  // An inserter that always inserts when allowed, a sampler that takes one
-  // sample per round: the ratio must settle inside the band, never deadlock.
-  for (int round = 0; round < 400'000; ++round) {
-    const int64_t n = episode(rng);
-    const bool inserted = limiter.CanInsert(n);
-    if (inserted) limiter.Inserted(n);
-    const bool sampled = limiter.CanSample();
-    if (sampled) limiter.Sampled();
-    ASSERT_TRUE(inserted || sampled) << "both held at round " << round;
-  }
-  EXPECT_GT(limiter.inserted(), 5000);
-  EXPECT_NEAR(limiter.ratio(), 40.0, 4.0);
-}
-
-TEST(RateLimiter, HoldsTheSamplerAgainstSlowActors) {
-  RateLimiter limiter({10.0, 50, 0.1});
-  limiter.Inserted(150);  // 100 past min_size: at most ~1100 samples
-  int64_t samples = 0;
-  while (limiter.CanSample() && samples < 100'000) {
-    limiter.Sampled();
-    ++samples;
-  }
-  EXPECT_GE(samples, 1000);
-  EXPECT_LE(samples, 1200);
-  EXPECT_FALSE(limiter.CanSample());
-  EXPECT_TRUE(limiter.CanInsert(20));
-}
-
-TEST(RateLimiter, ZeroRatioNeverHolds) {
-  RateLimiter limiter({0.0, 10, 0.1});
-  limiter.Inserted(10);
-  for (int i = 0; i < 1000; ++i) limiter.Sampled();
-  EXPECT_TRUE(limiter.CanInsert(1'000'000));
-  EXPECT_TRUE(limiter.CanSample());
-}
 
 ddpgfd_msgs::transition_batch_t Batch(int32_t actor, int64_t seq, int n) {
   ddpgfd_msgs::transition_batch_t b{};
