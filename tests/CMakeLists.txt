@@ -127,6 +127,7 @@ ddpgfd_add_test(robot_bus_auth_test SOURCES msgs/robot_bus_auth_test.cc DEPS ddp
 ddpgfd_add_test(robot_bus_messages_test SOURCES msgs/robot_bus_messages_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(ddpgfd_update_test SOURCES learner/ddpgfd_update_test.cc DEPS ddpgfd::learner)
 ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::train TIMEOUT 300 LABELS learning)
+ddpgfd_add_test(task_defaults_test SOURCES train/task_defaults_test.cc DEPS ddpgfd::train LABELS train)
 
 ddpgfd_add_test(safety_pipeline_test SOURCES safety/pipeline_test.cc DEPS ddpgfd::safety_math LABELS safety)
 ddpgfd_add_test(safety_kinematics_test SOURCES safety/kinematics_test.cc DEPS ddpgfd::safety_math ddpgfd::sim LABELS safety)

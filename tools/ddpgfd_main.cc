@@ -33,6 +33,7 @@
 #include "tools/security/dds_credentials.h"
 #include "tools/train/distributed_trainer.h"
 #include "tools/train/in_process_trainer.h"
+#include "tools/train/task_defaults.h"
 #include "tools/train/task_normalizer.h"
 
 using namespace ddpgfd;
@@ -285,6 +286,7 @@ int main(int argc, char** argv) {
     SetupLogging("ddpgfd", log_level);
     if (no_demos) config.demos = "0";
     if (config.out.empty()) throw StartupError("--out: an output directory is required");
+    config.task_defaults = train::ApplyTaskDefaults(registry, config.task);
     config.Validate();
     spdlog::info("effective config:\n{}", registry.Dump());
     distributed.evaluator = !no_evaluator;

@@ -124,6 +124,7 @@ void ConfigRegistry::LoadFile(const std::string& path) {
               }
             }
             field->second.set_list(items, where);
+            set_by_user_.insert(key);
             continue;
           }
           ConfigValue value;
@@ -145,9 +146,18 @@ void ConfigRegistry::LoadFile(const std::string& path) {
           } else {
             field->second.set_scalar(value, where);
           }
+          set_by_user_.insert(key);
         }
       };
   walk(root, "");
+}
+
+bool ConfigRegistry::ApplyDefault(const std::string& key, const ConfigValue& value) {
+  const auto field = fields_.find(key);
+  if (field == fields_.end() || !field->second.set_scalar) throw StartupError("config: no single-valued field '" + key + "'");
+  if (IsSetByUser(key)) return false;
+  field->second.set_scalar(value, "default of " + key);
+  return true;
 }
 
 void ConfigRegistry::AddToCli(CLI::App& app) {
@@ -163,7 +173,9 @@ void ConfigRegistry::AddToCli(CLI::App& app) {
 
 void ConfigRegistry::ApplyParsedCli() {
   for (const auto& path : config_paths_) LoadFile(path);
-  for (auto& [key, field] : fields_) field.apply_flag();
+  for (auto& [key, field] : fields_) {
+    if (field.apply_flag()) set_by_user_.insert(key);
+  }
   for (auto& [prefix, table] : tables_) {
     for (const auto& entry : table.flag_values) {
       const auto eq = entry.find('=');

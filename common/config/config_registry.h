@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -59,6 +60,13 @@ class ConfigRegistry {
   // flags over them.
   void ApplyParsedCli();
 
+  // Whether a config file or a flag gave `key` (not the in-class default, not ApplyDefault).
+  [[nodiscard]] bool IsSetByUser(const std::string& key) const { return set_by_user_.count(key) != 0; }
+  // A default that depends on other settings (e.g. on the task): `key` takes
+  // `value` unless the user set it. Returns whether it was applied; throws
+  // StartupError for an undeclared key or a value of the wrong type.
+  bool ApplyDefault(const std::string& key, const ConfigValue& value);
+
   // "key = value" lines of the effective configuration, for the start-up log.
   std::string Dump() const;
 
@@ -68,7 +76,7 @@ class ConfigRegistry {
     std::function<void(const ConfigValue&, const std::string& where)> set_scalar;
     std::function<void(const std::vector<std::string>&, const std::string& where)> set_list;
     std::function<void(CLI::App&, const std::string& flag, const std::string& help)> add_flag;
-    std::function<void()> apply_flag;
+    std::function<bool()> apply_flag;  // whether the flag was given
     std::function<std::string()> show;
   };
   struct Table {
@@ -82,6 +90,7 @@ class ConfigRegistry {
   std::map<std::string, Field> fields_;
   std::map<std::string, Table> tables_;
   std::vector<std::string> config_paths_;
+  std::set<std::string> set_by_user_;  // keys a file or a flag gave
 };
 
 // Parses the command line of a process: flags, then --config, then flags over it.

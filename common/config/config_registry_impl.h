@@ -90,6 +90,7 @@ void ConfigRegistry::Add(const std::string& key, T* field, const std::string& he
   };
   f.apply_flag = [field, flag_value] {
     if (flag_value->has_value()) *field = **flag_value;
+    return flag_value->has_value();
   };
   fields_.emplace(key, std::move(f));
 }
@@ -124,6 +125,7 @@ void ConfigRegistry::AddEnum(const std::string& key, E* field, const std::vector
   };
   f.apply_flag = [flag_value, parse, key] {
     if (flag_value->has_value()) parse(**flag_value, "--" + key);
+    return flag_value->has_value();
   };
   fields_.emplace(key, std::move(f));
 }

@@ -144,6 +144,32 @@ TEST_F(ConfigTest, SeveralFilesLoadInOrderAndTheLaterWins) {
   EXPECT_EQ(Parse({"--config", shared, "--config", ::testing::TempDir() + "/no_such.toml"}), 2);
 }
 
+TEST_F(ConfigTest, DefaultsThatDependOnOtherSettingsYieldToTheUser) {
+  // `ddpgfd train --task peg` applies peg's defaults only to keys the user
+  // did not give, by a flag or a file -- even one given at its in-class value.
+  const int32_t in_class = config_.dds_domain_id;
+  const std::string path = WriteFile("[bus]\nlcm_robot_url = \"udpm://239.255.1.1:7000?ttl=0\"\n");
+  EXPECT_EQ(Parse({"--config", path, "--bus.dds_domain_id", std::to_string(in_class)}), std::nullopt);
+  EXPECT_TRUE(registry_.IsSetByUser("bus.dds_domain_id"));  // a flag, at the default's own value
+  EXPECT_TRUE(registry_.IsSetByUser("bus.lcm_robot_url"));  // from the file
+  EXPECT_FALSE(registry_.IsSetByUser("bus.lcm_training_url"));
+  EXPECT_FALSE(registry_.ApplyDefault("bus.dds_domain_id", int64_t{in_class + 7}));
+  EXPECT_EQ(config_.dds_domain_id, in_class);
+  EXPECT_FALSE(registry_.ApplyDefault("bus.lcm_robot_url", std::string("udpm://239.255.9.9:7000?ttl=0")));
+  EXPECT_EQ(config_.lcm_robot_url, "udpm://239.255.1.1:7000?ttl=0");
+  EXPECT_TRUE(registry_.ApplyDefault("bus.lcm_training_url", std::string("udpm://239.255.9.9:7001?ttl=0")));
+  EXPECT_EQ(config_.lcm_training_url, "udpm://239.255.9.9:7001?ttl=0");
+  EXPECT_FALSE(registry_.IsSetByUser("bus.lcm_training_url"));  // a default is still a default
+  // An undeclared key, or a value of the wrong type, is an error naming it.
+  EXPECT_THROW(registry_.ApplyDefault("bus.no_such_key", int64_t{1}), StartupError);
+  try {
+    registry_.ApplyDefault("bus.dds_config", int64_t{3});
+    ADD_FAILURE() << "a number for a URL was taken";
+  } catch (const StartupError& e) {
+    EXPECT_NE(std::string(e.what()).find("bus.dds_config"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ConfigTest, AFlagGivenTwiceTakesTheLastValue) {
   // Scripts pass their defaults and let users append overrides.
   EXPECT_EQ(Parse({"--bus.dds_domain_id", "4", "--bus.dds_domain_id", "9"}), std::nullopt);

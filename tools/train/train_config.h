@@ -30,7 +30,7 @@ struct TrainConfig {
   int64_t seed = 1;
   int32_t threads = 1;              // Eigen threads of the network products
   int64_t env_steps = 3000;
-  int32_t updates_per_step = 20;    // learning updates per environment step (paper: 40)
+  int32_t updates_per_step = 40;    // learning updates per environment step (the paper's 40)
   int32_t batch = 64;
   std::vector<int32_t> hidden{64, 64};  // hidden layer widths of actor and critic
   int32_t n_step = 10;
@@ -44,6 +44,9 @@ struct TrainConfig {
   std::string out;                  // output directory ("" = write nothing)
   learner::DdpgfdConfig learner;
   replay::ReplayConfig replay;
+  // Not a key: the task's defaults applied because the user did not set those
+  // keys ("key = value"; tools/train/task_defaults.h), for summary.json.
+  std::vector<std::string> task_defaults;
 
   void Validate() const;  // throws StartupError naming the field
   // N when `demos` is a number, -1 when it names a log file.

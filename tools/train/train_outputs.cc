@@ -71,6 +71,8 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
       {"demo_mean_steps", result.demo_mean_steps},
       {"env_steps", result.env_steps},
       {"updates", result.updates},
+      // All learner updates (demonstration pre-training included) per env step.
+      {"updates_per_env_step", result.env_steps > 0 ? static_cast<double>(result.updates) / static_cast<double>(result.env_steps) : 0.0},
       {"wall_s", result.wall_s},
       {"config",
        {{"task", c.task}, {"reward", std::string(core::Name(c.reward))}, {"algo", std::string(Name(c.algo))}, {"demos", c.demos}, {"seed", c.seed},
@@ -80,7 +82,8 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
         {"actor_lr", c.learner.actor_lr}, {"critic_lr", c.learner.critic_lr}, {"gamma", c.learner.gamma},
         {"lambda1", c.learner.lambda1}, {"lambda2", c.learner.lambda2}, {"lambda3", c.learner.lambda3},
         {"eps", c.learner.eps}, {"eps_demo", c.learner.eps_demo}, {"target_period", c.learner.target_period},
-        {"tau", c.learner.tau}, {"critic_layer_norm", c.learner.critic_layer_norm}, {"alpha", c.replay.alpha}, {"replay_capacity", c.replay.capacity}}}};
+        {"tau", c.learner.tau}, {"critic_layer_norm", c.learner.critic_layer_norm}, {"alpha", c.replay.alpha}, {"replay_capacity", c.replay.capacity},
+        {"task_defaults", c.task_defaults}}}};
   for (const auto& [key, value] : extra.items()) summary[key] = value;
   std::ofstream(c.out + "/summary.json") << summary.dump(2) << '\n';
   // The PNG through gnuplot (scripts/setup installs gnuplot-nox).
