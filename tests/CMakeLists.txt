@@ -212,3 +212,7 @@ ddpgfd_add_test(fleet_view_test SOURCES tools/fleet_view_test.cc DEPS ddpgfd::st
 add_test(NAME status_live_test COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run
          ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/tools/status_live_test.py ${PROJECT_BINARY_DIR})
 set_tests_properties(status_live_test PROPERTIES TIMEOUT 300 LABELS "integration;netns")
+
+# bench/run paper's aggregator and runner on hand-made runs and a fake ddpgfd (no C++ build).
+add_test(NAME paper_aggregate_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/paper_aggregate_test.py)
+set_tests_properties(paper_aggregate_test PROPERTIES LABELS bench TIMEOUT 60)
