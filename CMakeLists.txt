@@ -16,6 +16,12 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
+# Eigen's products take their blocking buffers (kc x mc and kc x nc floats,
+# up to 256 KB each for 256-wide layers) from the stack below this size and
+# from the heap above it: 512 KB keeps the learner's update at 256 x 256 free
+# of allocations (update_allocations_test). Every translation unit must agree.
+add_compile_definitions(EIGEN_STACK_ALLOCATION_LIMIT=524288)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(DdpgfdHelpers)
 

@@ -14,6 +14,8 @@ void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
   r.Add("learner.target_period", &c.target_period, "N': updates between target replacements");
   r.Add("learner.tau", &c.tau, "soft target update rate (0: hard every N')");
   r.Add("learner.critic_layer_norm", &c.critic_layer_norm, "layer norm before each hidden ReLU of the critic");
+  r.Add("learner.kernels", &c.kernels,
+        "x86-64 level of the network kernels: auto (the widest this CPU runs) | x86-64 | x86-64-v2 | x86-64-v3 | x86-64-v4");
 }
 
 }  // namespace ddpgfd::learner

@@ -4,6 +4,7 @@
 
 #include "common/error.h"
 #include "common/seed.h"
+#include "nn/isa_kernels.h"
 
 namespace ddpgfd::learner {
 
@@ -23,6 +24,9 @@ void DdpgfdConfig::Validate() const {
   if (eps_demo < 0.0f) throw StartupError("learner.eps_demo: must be >= 0");
   if (target_period < 1) throw StartupError("learner.target_period: must be >= 1");
   if (!(tau >= 0.0f && tau <= 1.0f)) throw StartupError("learner.tau: must be in [0, 1]");
+  if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
+    throw StartupError("learner.kernels: " + problem);
+  }
   nn::CheckLayerWidths(actor_hidden, "hidden", 0);
   nn::CheckLayerWidths(critic_hidden, "hidden", 0);
 }
@@ -53,7 +57,9 @@ DdpgfdLearner::DdpgfdLearner(const DdpgfdConfig& config)
       target_actor_(actor_),
       target_critic_(critic_),
       actor_adam_(actor_.params().size(), {config_.actor_lr}),
-      critic_adam_(critic_.params().size(), {config_.critic_lr}) {}
+      critic_adam_(critic_.params().size(), {config_.critic_lr}) {
+  nn::SelectKernels(config_.kernels);  // checked by Validate
+}
 
 void DdpgfdLearner::SyncTargets() {
   target_actor_.CopyFrom(actor_);

@@ -12,6 +12,7 @@
 #include "common/error.h"
 #include "common/time.h"
 #include "nn/param_file.h"
+#include "nn/isa_kernels.h"
 #include "common/process/process_identity.h"
 
 namespace ddpgfd::learner {
@@ -65,6 +66,7 @@ LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, const
       priority_pub_(bus.MakePublisher(bus::kPriorityUpdate)),
       weights_pub_(bus.MakePublisher(bus::kPolicyWeights)),
       stats_pub_(bus.MakePublisher(bus::kLearnerStats)) {
+  spdlog::info("network kernels: {}", nn::DescribeKernels());
   if (!config_.checkpoint_dir.empty()) {
     if (const auto c = LoadCheckpoint(config_.checkpoint_dir, learner_, normalizer_)) {
       resumed_ = true;

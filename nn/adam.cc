@@ -1,5 +1,7 @@
 #include "nn/adam.h"
 
+#include "nn/isa_kernels.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -13,13 +15,12 @@ Adam::Adam(int64_t num_params, AdamConfig config) : config_(config) {
 void Adam::Step(Vector& params, const Vector& grads) {
   if (grads.size() != m_.size() || params.size() != m_.size()) throw std::invalid_argument("Adam: size mismatch");
   ++t_;
-  const float b1 = config_.beta1, b2 = config_.beta2;
-  m_ = b1 * m_ + (1.0f - b1) * grads;                       // m_t = b1 m + (1 - b1) g
-  v_ = b2 * v_ + (1.0f - b2) * grads.cwiseProduct(grads);   // v_t = b2 v + (1 - b2) g^2
   const double t = static_cast<double>(t_);
-  const auto c1 = static_cast<float>(1.0 - std::pow(static_cast<double>(b1), t));  // bias corrections
-  const auto c2 = static_cast<float>(1.0 - std::pow(static_cast<double>(b2), t));
-  params.array() -= config_.learning_rate * (m_.array() / c1) / ((v_.array() / c2).sqrt() + config_.epsilon);
+  const auto c1 = static_cast<float>(1.0 - std::pow(static_cast<double>(config_.beta1), t));  // bias corrections
+  const auto c2 = static_cast<float>(1.0 - std::pow(static_cast<double>(config_.beta2), t));
+  // m = b1 m + (1 - b1) g; v = b2 v + (1 - b2) g^2; params -= lr (m / c1) / (sqrt(v / c2) + eps)
+  Kernels().adam(params.data(), grads.data(), m_.data(), v_.data(), m_.size(), config_.learning_rate, config_.beta1,
+                 config_.beta2, config_.epsilon, c1, c2);
 }
 
 }  // namespace ddpgfd::nn

@@ -1,5 +1,7 @@
 #include "nn/compute_runtime.h"
 
+#include "nn/isa_kernels.h"
+
 #include <malloc.h>
 
 #if defined(__SSE__)
@@ -23,6 +25,9 @@ void InitComputeRuntime() {
   FlushDenormalsOnThisThread();  // per thread: MXCSR is thread state
   static const bool done = [] {
     Eigen::setNbThreads(1);
+    for (const IsaLevel& level : IsaLevels()) {  // each level has its own copy of Eigen's state
+      if (level.runnable) level.kernels->set_threads(1);
+    }
     // Fixed thresholds (this also turns off glibc's dynamic adjustment):
     // blocks under 64 MiB come from the heap, and up to 256 MiB of free heap
     // top stays mapped.
@@ -39,6 +44,9 @@ void SetComputeThreads(int threads) {
   if (threads < 1) throw std::invalid_argument("compute threads must be >= 1");
   InitComputeRuntime();
   Eigen::setNbThreads(threads);
+  for (const IsaLevel& level : IsaLevels()) {
+    if (level.runnable) level.kernels->set_threads(threads);
+  }
 }
 
 int ComputeThreads() {

@@ -14,9 +14,12 @@ namespace ddpgfd::nn {
 // - Eigen's products use one thread until SetComputeThreads asks for more
 //   (OpenMP would otherwise take every core, and parallel tests would fight);
 // - glibc malloc keeps freed memory instead of returning it to the kernel:
-//   Eigen allocates its GEMM packing buffers (>= 256 kB at 256-wide layers) on
-//   every product, and trimming/unmapping them made each product page-fault,
+//   Eigen allocates its GEMM packing buffers on every product once they are
+//   over EIGEN_STACK_ALLOCATION_LIMIT (512 kB here: wider than 256-wide
+//   layers), and trimming/unmapping them made each product page-fault,
 //   halving single-thread GEMM speed (docs/BENCHMARKS.md).
+// - every x86-64 level's kernels (isa_kernels.h) get the same thread count:
+//   each has its own copy of Eigen's state.
 void InitComputeRuntime();
 void FlushDenormalsOnThisThread();
 

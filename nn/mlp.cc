@@ -3,6 +3,7 @@
 #include "common/error.h"
 
 #include "nn/compute_runtime.h"
+#include "nn/isa_kernels.h"
 
 #include <cmath>
 #include <random>
@@ -18,8 +19,6 @@ void CheckLayerWidths(const std::vector<int>& widths, const std::string& key, si
 }
 
 namespace {
-
-using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 void Activate(Activation act, const Matrix& pre, Matrix& post) {
   switch (act) {
@@ -39,9 +38,10 @@ void ActivationGrad(Activation act, const Matrix& pre, const Matrix& post, Matri
 }
 
 // Per column: normed = (pre - mean) / sqrt(var + eps), inv_std = its 1 / sqrt(var + eps).
-void LayerNormForward(const Matrix& pre, Matrix& normed, Eigen::RowVectorXf& inv_std) {
+// `mean` is scratch (kept in the workspace so that a call allocates nothing).
+void LayerNormForward(const Matrix& pre, Matrix& normed, Eigen::RowVectorXf& inv_std, Eigen::RowVectorXf& mean) {
   constexpr float kEps = 1e-5f;  // PyTorch's and flax's default
-  const Eigen::RowVectorXf mean = pre.colwise().mean();
+  mean = pre.colwise().mean();
   normed = pre.rowwise() - mean;
   inv_std = ((normed.array().square().colwise().sum() / static_cast<float>(pre.rows())) + kEps).rsqrt().matrix();
   normed.array().rowwise() *= inv_std.array();
@@ -49,10 +49,12 @@ void LayerNormForward(const Matrix& pre, Matrix& normed, Eigen::RowVectorXf& inv
 
 // delta holds dL/dnormed on entry and dL/dpre on return:
 // dL/dpre = inv_std * (g - mean(g) - normed * mean(g . normed)), per column.
-void LayerNormBackward(const Matrix& normed, const Eigen::RowVectorXf& inv_std, Matrix& delta) {
+// `mean_g` and `mean_gn` are scratch.
+void LayerNormBackward(const Matrix& normed, const Eigen::RowVectorXf& inv_std, Matrix& delta, Eigen::RowVectorXf& mean_g,
+                       Eigen::RowVectorXf& mean_gn) {
   const float inv_n = 1.0f / static_cast<float>(delta.rows());
-  const Eigen::RowVectorXf mean_g = delta.colwise().sum() * inv_n;
-  const Eigen::RowVectorXf mean_gn = delta.cwiseProduct(normed).colwise().sum() * inv_n;
+  mean_g = delta.colwise().sum() * inv_n;
+  mean_gn = delta.cwiseProduct(normed).colwise().sum() * inv_n;
   delta.rowwise() -= mean_g;
   delta -= normed * mean_gn.asDiagonal();
   delta.array().rowwise() *= inv_std.array();
@@ -116,15 +118,18 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& input, MlpWorkspace& 
     ws.inv_std.resize(static_cast<size_t>(layers) + 1);
   }
   ws.post[0] = input;  // kept for the weight gradient of layer 1
+  const IsaKernels& kernels = Kernels();
+  const auto cols = static_cast<int>(input.cols());
   for (int l = 0; l < layers; ++l) {
     const auto i = static_cast<size_t>(l) + 1;
     Matrix& pre = ws.pre[i];
-    pre.resize(spec_.sizes[i], input.cols());  // no-op when the shape is unchanged
-    pre.noalias() = W(l) * ws.post[i - 1];     // a = W x + b   (one GEMM per layer)
+    pre.resize(spec_.sizes[i], cols);  // no-op when the shape is unchanged
+    // a = W x + b   (one GEMM per layer)
+    kernels.forward(params_.data() + WeightOffset(l), ws.post[i - 1].data(), pre.data(), spec_.sizes[i], spec_.sizes[i - 1], cols);
     pre.colwise() += b(l);
     const bool last = l == layers - 1;
     if (!last && spec_.hidden_layer_norm) {
-      LayerNormForward(pre, ws.normed[i], ws.inv_std[i]);
+      LayerNormForward(pre, ws.normed[i], ws.inv_std[i], ws.col_mean);
       Activate(Activation::kRelu, ws.normed[i], ws.post[i]);
     } else {
       Activate(last ? spec_.output : Activation::kRelu, pre, ws.post[i]);
@@ -136,6 +141,7 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& input, MlpWorkspace& 
 void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws, bool accumulate_params,
                    bool input_grad) {
   const int layers = spec_.num_layers();
+  const IsaKernels& kernels = Kernels();
   ws.delta.resize(static_cast<size_t>(layers) + 1);
   ws.delta.back() = output_grad;
   for (int l = layers - 1; l >= 0; --l) {
@@ -144,19 +150,22 @@ void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws
     const bool last = l == layers - 1;
     if (!last && spec_.hidden_layer_norm) {
       ActivationGrad(Activation::kRelu, ws.normed[i], ws.post[i], delta);
-      LayerNormBackward(ws.normed[i], ws.inv_std[i], delta);
+      LayerNormBackward(ws.normed[i], ws.inv_std[i], delta, ws.col_mean, ws.col_mean2);
     } else {
       ActivationGrad(last ? spec_.output : Activation::kRelu, ws.pre[i], ws.post[i], delta);
     }
+    const auto cols = static_cast<int>(delta.cols());
     if (accumulate_params) {
-      Eigen::Map<RowMajor> dW(grads_.data() + WeightOffset(l), spec_.sizes[i], spec_.sizes[i - 1]);
-      dW.noalias() += delta * ws.post[i - 1].transpose();  // dL/dW = delta x^T
+      // dL/dW = delta x^T
+      kernels.weight_grad(delta.data(), ws.post[i - 1].data(), grads_.data() + WeightOffset(l), spec_.sizes[i],
+                          spec_.sizes[i - 1], cols);
       Eigen::Map<Vector>(grads_.data() + BiasOffset(l), spec_.sizes[i]) += delta.rowwise().sum();
     }
     if (l == 0 && !input_grad) break;
     Matrix& below = l == 0 ? ws.input_grad : ws.delta[i - 1];
-    below.resize(spec_.sizes[i - 1], delta.cols());
-    below.noalias() = W(l).transpose() * delta;  // dL/dx = W^T delta
+    below.resize(spec_.sizes[i - 1], cols);
+    // dL/dx = W^T delta
+    kernels.input_grad(params_.data() + WeightOffset(l), delta.data(), below.data(), spec_.sizes[i], spec_.sizes[i - 1], cols);
   }
 }
 

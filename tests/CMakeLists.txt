@@ -113,6 +113,13 @@ set_tests_properties(three_host_test PROPERTIES TIMEOUT 400 LABELS "integration;
 
 # Learning core.
 ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
+ddpgfd_add_test(isa_kernels_test SOURCES nn/isa_kernels_test.cc DEPS ddpgfd::nn LABELS nn)
+# A portable build's binaries hold AVX / SSE4 only in the wider levels' kernels.
+if(NOT DDPGFD_NATIVE)
+  add_test(NAME isa_isolation_test COMMAND ${PROJECT_SOURCE_DIR}/tests/nn/isa_isolation_test.sh
+           $<TARGET_FILE:ddpgfd> $<TARGET_FILE:ddpgfd-learner> $<TARGET_FILE:isa_kernels_test>)
+  set_tests_properties(isa_isolation_test PROPERTIES LABELS nn TIMEOUT 120)
+endif()
 ddpgfd_add_test(prioritized_replay_test SOURCES replay/prioritized_replay_test.cc DEPS ddpgfd::replay)
 ddpgfd_add_test(actor_service_test SOURCES actor/actor_service_test.cc DEPS ddpgfd::actor_service LABELS sim)
 ddpgfd_add_test(rate_limiter_test SOURCES replay/rate_limiter_test.cc DEPS ddpgfd::replay)
@@ -126,6 +133,10 @@ ddpgfd_add_test(transition_message_test SOURCES msgs/transition_message_test.cc 
 ddpgfd_add_test(robot_bus_auth_test SOURCES msgs/robot_bus_auth_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(robot_bus_messages_test SOURCES msgs/robot_bus_messages_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(ddpgfd_update_test SOURCES learner/ddpgfd_update_test.cc DEPS ddpgfd::learner)
+# Under the interposed allocation counter (glibc has no malloc hooks).
+ddpgfd_add_test(update_allocations_test SOURCES learner/update_allocations_test.cc DEPS ddpgfd::learner ddpgfd::common)
+set_tests_properties(update_allocations_test PROPERTIES ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:ddpgfd_malloc_counter>")
+add_dependencies(update_allocations_test ddpgfd_malloc_counter)
 ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::train TIMEOUT 300 LABELS learning)
 ddpgfd_add_test(task_defaults_test SOURCES train/task_defaults_test.cc DEPS ddpgfd::train LABELS train)
 

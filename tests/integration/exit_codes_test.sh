@@ -29,6 +29,10 @@ expect_exit2 "learner, missing normaliser" "/no/such/normalizer.nn" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --normalizer /no/such/normalizer.nn
 expect_exit2 "learner, zero-width layer" "hidden" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --hidden 64 0
+expect_exit2 "learner, an unknown kernels level" "learner.kernels: 'avx9000' is not one of auto | x86-64" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --learner.kernels avx9000
+expect_exit2 "train, an unknown kernels level" "learner.kernels" \
+  "$build/tools/ddpgfd" train --task slot --learner.kernels sse9 --out "$tmp/run-kernels"
 expect_exit2 "replay, bad n_step" "n_step" "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --n_step 0
 expect_exit2 "replay, unknown reward" "sparse | shaped" \
   "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward dense

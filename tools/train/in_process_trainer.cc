@@ -1,6 +1,7 @@
 #include "tools/train/in_process_trainer.h"
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <random>
 
+#include "nn/isa_kernels.h"
 #include "core/nstep.h"
 #include "common/error.h"
 #include "common/time.h"
@@ -65,6 +67,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   // progress must continue from where it was.
   auto eval_env = sim::MakeEnvironment(config.task);
   learner::DdpgfdLearner learner(c.learner);
+  spdlog::info("network kernels: {}", nn::DescribeKernels());
   replay::PrioritizedReplay replay(c.replay);
   const auto seed = static_cast<uint64_t>(config.seed);
   std::mt19937_64 rng(DeriveSeed(seed, "in-process-trainer"));

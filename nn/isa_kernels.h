@@ -1,0 +1,57 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ddpgfd::nn {
+
+// The numeric kernels the networks spend their time in -- the layers' three
+// matrix products and Adam -- compiled once per x86-64 micro-architecture
+// level into every binary (nn/kernels/isa_kernels_variant.cc; the build keeps
+// each copy's inline code private to it: cmake/privatize_inline_symbols.sh),
+// the widest level the CPU runs picked at start-up, as OpenBLAS and PyTorch
+// do. A portable build thus runs AVX-512 products on a CPU that has them and
+// SSE2 ones on any x86-64. The boundary is plain pointers: Eigen types are not
+// shared between levels (their alignment and code differ).
+//
+// Matrices are float32 and dense; "col-major m x n, leading dimension m".
+struct IsaKernels {
+  const char* name;  // "x86-64" (SSE2), "x86-64-v2" (SSE4.2), "x86-64-v3" (AVX2, FMA), "x86-64-v4" (AVX-512)
+  // out (m x n, col-major) = W (m x k, row-major) * x (k x n, col-major): a layer's forward.
+  void (*forward)(const float* w, const float* x, float* out, int m, int k, int n);
+  // dW (m x k, row-major) += d (m x n, col-major) * x^T (x: k x n, col-major): a weight gradient.
+  void (*weight_grad)(const float* d, const float* x, float* dw, int m, int k, int n);
+  // g (k x n, col-major) = W^T (W: m x k, row-major) * d (m x n, col-major): the gradient below.
+  void (*input_grad)(const float* w, const float* d, float* g, int m, int k, int n);
+  // Adam (nn/adam.h) over n parameters: c1, c2 the bias corrections 1 - beta^t.
+  void (*adam)(float* params, const float* grads, float* m, float* v, int64_t n, float lr, float beta1, float beta2,
+               float eps, float c1, float c2);
+  // This copy's own Eigen thread count (each level has its own Eigen state).
+  void (*set_threads)(int threads);
+};
+
+// Every level compiled in, narrowest first, and whether this CPU runs it.
+struct IsaLevel {
+  const IsaKernels* kernels;
+  bool runnable;
+};
+const std::vector<IsaLevel>& IsaLevels();
+
+// The kernels in use: the widest runnable level unless SelectKernels chose.
+const IsaKernels& Kernels();
+
+// Why `choice` cannot be selected ("'avx9000' is not one of auto | x86-64 |
+// ...", "x86-64-v4 is not supported by this CPU"), or "" when it can.
+std::string KernelsChoiceProblem(const std::string& choice);
+
+// "Name (this CPU runs: x86-64, x86-64-v2, ...)" of the level in use, for start-up logs.
+std::string DescribeKernels();
+
+// "auto" (the widest this CPU runs) or a level's name. Throws
+// std::invalid_argument naming the choices for an unknown name or a level
+// this CPU cannot run. Process-wide; call at start-up, before the threads that
+// compute. Returns the level now in use.
+const IsaKernels& SelectKernels(const std::string& choice);
+
+}  // namespace ddpgfd::nn
