@@ -30,12 +30,10 @@ mkdir -p "$out"
 ddpgfd="$build/tools/ddpgfd"
 demos="$out/peg-demos-100.lcmlog"
 [[ -f "$demos" ]] || "$ddpgfd" demos --task peg --count 100 --seed 7 --out "$demos" >&2
-# The peg settings measured to learn (docs/RESULTS.md): gamma 0.9 (0.97
-# over-estimates and diverges at this replay ratio), eps_D 1.0, 10 updates per
-# env step, layer norm in the critic (without it 2 seeds of 3 never insert);
-# later flags override them.
-common=(--task peg --env-steps "$env_steps" --log-level warn --learner.gamma 0.9 --learner.eps_demo 1.0
-        --updates-per-step 10 --learner.critic_layer_norm true --eval-every 5000 "${extra[@]}")
+# No tuning flags: `--task peg` brings the settings measured to learn it
+# (tools/train/task_defaults.cc: gamma 0.9, eps_D 1.0, layer norm in the
+# critic) and 40 updates per env step; extra flags override them.
+common=(--task peg --env-steps "$env_steps" --log-level warn --eval-every 5000 "${extra[@]}")
 declare -A method_args=(
   [ddpgfd_sparse]="--reward sparse --demos $demos"
   [bc]="--algo bc --demos $demos"

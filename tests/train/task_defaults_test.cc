@@ -40,10 +40,10 @@ TEST(TaskDefaults, PegAloneGetsPegsMeasuredSettings) {
   EXPECT_FLOAT_EQ(p.config.learner.gamma, 0.9f);
   EXPECT_FLOAT_EQ(p.config.learner.eps_demo, 1.0f);
   EXPECT_TRUE(p.config.learner.critic_layer_norm);
-  EXPECT_EQ(p.config.env_steps, 40000);
+  EXPECT_EQ(p.config.env_steps, 100000);
   EXPECT_EQ(p.config.eval_every, 2500);
   EXPECT_EQ(p.applied, (std::vector<std::string>{"learner.gamma = 0.9", "learner.eps_demo = 1", "learner.critic_layer_norm = true",
-                                                 "env-steps = 40000", "eval-every = 2500"}));
+                                                 "env-steps = 100000", "eval-every = 2500"}));
 }
 
 TEST(TaskDefaults, WhatTheUserPassesWins) {

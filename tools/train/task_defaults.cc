@@ -16,7 +16,7 @@ std::map<std::string, std::vector<TaskDefault>> MakeDefaults() {
       {"learner.gamma", 0.9},
       {"learner.eps_demo", 1.0},
       {"learner.critic_layer_norm", true},
-      {"env-steps", int64_t{40000}},
+      {"env-steps", int64_t{100000}},
       {"eval-every", int64_t{2500}},
   };
   // Drive, clip and cable start from peg's settings (the same arm, rewards and
