@@ -58,7 +58,7 @@ DdpgfdLearner::DdpgfdLearner(const DdpgfdConfig& config)
       target_critic_(critic_),
       actor_adam_(actor_.params().size(), {config_.actor_lr}),
       critic_adam_(critic_.params().size(), {config_.critic_lr}) {
-  nn::SelectKernels(config_.kernels);  // checked by Validate
+  if (config_.kernels != "auto") nn::SelectKernels(config_.kernels);  // checked by Validate
 }
 
 void DdpgfdLearner::SyncTargets() {

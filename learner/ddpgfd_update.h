@@ -30,9 +30,10 @@ struct DdpgfdConfig {
   int target_period = 100; // N': replace target networks every N' updates (hard)
   float tau = 0.0f;        // > 0: soft updates theta' <- tau theta + (1 - tau) theta' every update instead
   bool use_n_step = true;  // false: L1 only (ablation)
-  // The network kernels' x86-64 level (nn/isa_kernels.h): "auto" = the widest
-  // this CPU runs, or a level's name (tests compare levels). Process-wide: the
-  // learner's constructor selects it.
+  // The network kernels' x86-64 level (nn/isa_kernels.h): a level's name
+  // (tests compare levels), or "auto": the process's choice, which is the
+  // widest this CPU runs unless something selected another. Process-wide: the
+  // learner's constructor selects a named one.
   std::string kernels = "auto";
   uint64_t seed = 1;
 

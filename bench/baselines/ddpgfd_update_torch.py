@@ -4,7 +4,7 @@
 Same networks (ReLU MLPs, tanh actor output, critic on [s; a]), same losses
 (L1 + lambda1 Ln + lambda2 L2 with IS weights; -Q(s, pi(s)) + lambda2 L2), both
 computed from the parameters at the start of the update, Adam on both, the
-same priorities (delta_1^2 + lambda3 |grad_a Q(s, pi(s))|^2 + eps + eps_D) and
+same priorities (delta_1^2 + lambda3 |grad_a Q(s, a)|^2 + eps + eps_D, at the stored action) and
 a hard target copy every 100 updates. Prints one JSON line: updates_per_s.
 
 Needs Debian's python3-torch (`scripts/setup --bench`).
@@ -82,15 +82,17 @@ def main():
         with torch.no_grad():
             q1_t = r + gamma * (1 - done) * target_critic(torch.cat([s1, target_actor(s1)], 1)).squeeze(1)
             qn_t = rn + gamma_n * (1 - n_done) * target_critic(torch.cat([sn, target_actor(sn)], 1)).squeeze(1)
-        q = critic(torch.cat([s, a], 1)).squeeze(1)
+        a_in = a.clone().requires_grad_(True)
+        q = critic(torch.cat([s, a_in], 1)).squeeze(1)
         td1, tdn = q1_t - q, qn_t - q
         critic_loss = (w * td1 ** 2).mean() + lam1 * (0.5 * w * tdn ** 2).mean() + lam2 * l2_half(critic)
         pi = actor(s)
         q_pi = critic(torch.cat([s, pi], 1)).squeeze(1)
         actor_loss = -q_pi.mean() + lam2 * l2_half(actor)
         critic_params, actor_params = list(critic.parameters()), list(actor.parameters())
+        (grad_a,) = torch.autograd.grad(q.sum(), a_in, retain_graph=True)  # grad_a Q(s_i, a_i), for the priorities
         critic_grads = torch.autograd.grad(critic_loss, critic_params)
-        *actor_grads, d_pi = torch.autograd.grad(actor_loss, actor_params + [pi])
+        actor_grads = torch.autograd.grad(actor_loss, actor_params)
         for prm, g in zip(critic_params, critic_grads):
             prm.grad = g
         for prm, g in zip(actor_params, actor_grads):
@@ -98,7 +100,7 @@ def main():
         critic_opt.step()
         actor_opt.step()
         with torch.no_grad():
-            grad_a_sq = (d_pi * B).pow(2).sum(1)
+            grad_a_sq = grad_a.pow(2).sum(1)
             priorities = td1 ** 2 + lam3 * grad_a_sq + eps + eps_d * demo
         updates += 1
         if updates % 100 == 0:

@@ -17,6 +17,7 @@
 #include "bench/support/collecting_reporter.h"
 #include "learner/ddpgfd_update.h"
 #include "nn/compute_runtime.h"
+#include "nn/isa_kernels.h"
 
 using namespace ddpgfd;
 
@@ -91,6 +92,7 @@ std::vector<Gemm> UpdateGemms(const Shape& shape) {
   forward(actor), forward(critic);  // 1-step target: pi'(s'), Q'(s', .)
   forward(actor), forward(critic);  // n-step target: pi'(s_n), Q'(s_n, .)
   forward(critic), backward(critic, true, false);  // critic loss and its parameter gradient
+  backward(critic, false, true);                   // priorities: grad_a Q(s, a) at the stored action
   forward(actor), forward(critic);                 // actor loss: Q(s, pi(s))
   backward(critic, false, true);                   // grad_a Q through the critic's input
   backward(actor, true, false);                    // actor parameter gradient
@@ -108,12 +110,15 @@ class GemmSet {
       x_.push_back(nn::Matrix::Random(g.in, g.batch));
     }
   }
+  // Through the kernels the update uses (nn/isa_kernels.h: the CPU's widest level).
   void Run() {
+    const nn::IsaKernels& kernels = nn::Kernels();
     for (size_t k = 0; k < gemms_.size(); ++k) {
-      switch (gemms_[k].kind) {
-        case Gemm::kForward: d_[k].noalias() = w_[k] * x_[k]; break;
-        case Gemm::kWeightGrad: w_[k].noalias() += d_[k] * x_[k].transpose(); break;
-        case Gemm::kInputGrad: x_[k].noalias() = w_[k].transpose() * d_[k]; break;
+      const Gemm& g = gemms_[k];
+      switch (g.kind) {
+        case Gemm::kForward: kernels.forward(w_[k].data(), x_[k].data(), d_[k].data(), g.out, g.in, g.batch); break;
+        case Gemm::kWeightGrad: kernels.weight_grad(d_[k].data(), x_[k].data(), w_[k].data(), g.out, g.in, g.batch); break;
+        case Gemm::kInputGrad: kernels.input_grad(w_[k].data(), d_[k].data(), x_[k].data(), g.out, g.in, g.batch); break;
       }
     }
   }
@@ -167,9 +172,16 @@ int main(int argc, char** argv) {
   app.add_option("--hidden", shape.hidden, "hidden layer sizes of both networks");
   app.add_option("--threads", thread_counts, "thread counts to measure");
   app.add_option("--min-time", min_time, "seconds per measurement");
+  std::string kernels = "auto";
+  app.add_option("--kernels", kernels, "x86-64 level of the network kernels (auto | x86-64 | x86-64-v2 | x86-64-v3 | x86-64-v4)");
   app.add_option("--python", python, "Python with torch for the reference ('' to skip)");
   app.add_option("--torch-script", torch_script, "the PyTorch reference script");
   CLI11_PARSE(app, argc, argv);
+  if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
+    std::fprintf(stderr, "--kernels: %s\n", problem.c_str());
+    return 2;
+  }
+  nn::SelectKernels(kernels);
 
   const double flops = GemmSet(UpdateGemms(shape)).flops();
   for (int threads : thread_counts) {
@@ -225,6 +237,7 @@ int main(int argc, char** argv) {
       out["torch_ratio"] = r["torch_ratio"];
     }
   }
+  out["kernels"] = nn::Kernels().name;
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }
