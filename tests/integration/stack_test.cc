@@ -191,9 +191,12 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
   // episode is at most 30 steps.
   EXPECT_GE(summary["env_steps"].get<int64_t>(), 3000);
   EXPECT_LE(summary["env_steps"].get<int64_t>(), 3000 + 2 * 29);
-  // About 20 updates per step, plus 500 of pre-training.
-  EXPECT_GT(summary["updates"].get<int64_t>(), 20000);
-  EXPECT_LT(summary["updates"].get<int64_t>(), 100000);
+  // The default 40 updates per agent transition after the limiter's min_size
+  // (the batch, 64), held on average (issue 14; the old limiter settled 10%
+  // under), plus 500 of pre-training: within 5%.
+  const auto env_steps = summary["env_steps"].get<int64_t>();
+  const double expected_updates = 40.0 * static_cast<double>(env_steps - 64) + 500.0;
+  EXPECT_NEAR(static_cast<double>(summary["updates"].get<int64_t>()), expected_updates, 0.05 * expected_updates);
   EXPECT_EQ(summary["distributed"]["actors"].get<int>(), 2);
   // The stack stayed on this host: loopback-only DDS on a domain of its own, never 0.
   const int domain = summary["distributed"]["dds_domain"].get<int>();
