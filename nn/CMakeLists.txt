@@ -12,7 +12,7 @@ foreach(level IN LISTS DDPGFD_ISA_LEVELS)
   string(REPLACE "-" "_" ns "isa_${level}")
   add_library(nn_kernels_${ns} OBJECT kernels/isa_kernels_variant.cc)
   target_compile_options(nn_kernels_${ns} PRIVATE -march=${level} -mtune=generic ${DDPGFD_WARNINGS}
-                         $<$<BOOL:${DDPGFD_WERROR}>:-Werror> -Wno-maybe-uninitialized)
+                         $<$<BOOL:${DDPGFD_WERROR}>:-Werror>)
   target_compile_definitions(nn_kernels_${ns} PRIVATE DDPGFD_ISA_NS=${ns} DDPGFD_ISA_NAME="${level}")
   target_include_directories(nn_kernels_${ns} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(nn_kernels_${ns} PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -15,7 +15,7 @@ Adam::Adam(int64_t num_params, AdamConfig config) : config_(config) {
 void Adam::Step(Vector& params, const Vector& grads) {
   if (grads.size() != m_.size() || params.size() != m_.size()) throw std::invalid_argument("Adam: size mismatch");
   ++t_;
-  const double t = static_cast<double>(t_);
+  const auto t = static_cast<double>(t_);
   const auto c1 = static_cast<float>(1.0 - std::pow(static_cast<double>(config_.beta1), t));  // bias corrections
   const auto c2 = static_cast<float>(1.0 - std::pow(static_cast<double>(config_.beta2), t));
   // m = b1 m + (1 - b1) g; v = b2 v + (1 - b2) g^2; params -= lr (m / c1) / (sqrt(v / c2) + eps)

@@ -14,13 +14,36 @@ namespace isa_x86_64_v4 { extern const IsaKernels kKernels; }
 namespace {
 
 // __builtin_cpu_supports checks the instructions and that the OS saves the
-// registers they use (XCR0), per level as GCC defines them (psABI levels).
+// registers they use (XCR0). GCC (which builds the project) knows the psABI
+// levels by name -- every feature its -march=x86-64-vN may use. Clang 14,
+// which only analyses the code here (clang-tidy, thread-safety), does not:
+// it checks the levels' main features.
+bool Supports(int level) {
+#if defined(__GNUC__) && !defined(__clang__)
+  switch (level) {
+    case 2: return __builtin_cpu_supports("x86-64-v2") != 0;
+    case 3: return __builtin_cpu_supports("x86-64-v3") != 0;
+    case 4: return __builtin_cpu_supports("x86-64-v4") != 0;
+    default: return true;
+  }
+#else
+  const bool v2 = __builtin_cpu_supports("popcnt") && __builtin_cpu_supports("ssse3") &&
+                  __builtin_cpu_supports("sse4.1") && __builtin_cpu_supports("sse4.2");
+  const bool v3 = v2 && __builtin_cpu_supports("avx") && __builtin_cpu_supports("avx2") &&
+                  __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("fma");
+  const bool v4 = v3 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                  __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+                  __builtin_cpu_supports("avx512vl");
+  return level <= 1 || (level == 2 && v2) || (level == 3 && v3) || (level == 4 && v4);
+#endif
+}
+
 std::vector<IsaLevel> FindLevels() {
   __builtin_cpu_init();
   return {{&isa_x86_64::kKernels, true},
-          {&isa_x86_64_v2::kKernels, __builtin_cpu_supports("x86-64-v2") != 0},
-          {&isa_x86_64_v3::kKernels, __builtin_cpu_supports("x86-64-v3") != 0},
-          {&isa_x86_64_v4::kKernels, __builtin_cpu_supports("x86-64-v4") != 0}};
+          {&isa_x86_64_v2::kKernels, Supports(2)},
+          {&isa_x86_64_v3::kKernels, Supports(3)},
+          {&isa_x86_64_v4::kKernels, Supports(4)}};
 }
 
 const IsaKernels* Widest() {

@@ -29,6 +29,10 @@ struct IsaKernels {
                float eps, float c1, float c2);
   // This copy's own Eigen thread count (each level has its own Eigen state).
   void (*set_threads)(int threads);
+  // The core's peak float rate at this level (bench/run learner): `iterations`
+  // rounds of 12 independent register-resident multiply-adds of this level's
+  // widest vectors (FMA from v3 on). Returns the floating-point operations done.
+  double (*peak_flops_loop)(int64_t iterations);
 };
 
 // Every level compiled in, narrowest first, and whether this CPU runs it.

@@ -19,11 +19,13 @@ import time
 nn = None  # torch.nn, imported in main() after the thread settings
 
 
-def mlp(sizes, tanh_out):
+def mlp(sizes, tanh_out, layer_norm=False):
     layers = []
     for i in range(len(sizes) - 1):
         layers.append(nn.Linear(sizes[i], sizes[i + 1]))
         if i < len(sizes) - 2:
+            if layer_norm:  # as nn/mlp.h: per sample, no learned gain or bias, before the ReLU
+                layers.append(nn.LayerNorm(sizes[i + 1], elementwise_affine=False))
             layers.append(nn.ReLU())
     if tanh_out:
         layers.append(nn.Tanh())
@@ -42,6 +44,7 @@ def main():
     p.add_argument("--obs", type=int, default=42)
     p.add_argument("--act", type=int, default=7)
     p.add_argument("--hidden", type=int, default=256)
+    p.add_argument("--layer-norm", action="store_true", help="layer norm in the critic's hidden layers")
     args = p.parse_args()
     # The matrix products run in OpenBLAS (the system BLAS behind Debian's
     # torch), which must be told its thread count before it loads. torch's own
@@ -57,9 +60,9 @@ def main():
     gamma, lam1, lam2, lam3, eps, eps_d = 0.97, 1.0, 1e-5, 1.0, 1e-3, 0.1
     h = args.hidden
     actor = mlp([args.obs, h, h, args.act], True)
-    critic = mlp([args.obs + args.act, h, h, 1], False)
+    critic = mlp([args.obs + args.act, h, h, 1], False, args.layer_norm)
     target_actor = mlp([args.obs, h, h, args.act], True)
-    target_critic = mlp([args.obs + args.act, h, h, 1], False)
+    target_critic = mlp([args.obs + args.act, h, h, 1], False, args.layer_norm)
     target_actor.load_state_dict(actor.state_dict())
     target_critic.load_state_dict(critic.state_dict())
     actor_opt = torch.optim.Adam(actor.parameters(), lr=1e-3)

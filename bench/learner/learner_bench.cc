@@ -7,6 +7,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
+#include <thread>
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <random>
@@ -26,7 +29,46 @@ namespace {
 struct Shape {
   int obs = 42, act = 7, batch = 256;
   std::vector<int> hidden{256, 256};
+  bool layer_norm = false;  // in the critic
 };
+
+// The configuration the trainers use (ddpgfd train's defaults with a task's:
+// 64x64, batch 64, layer norm in the critic).
+Shape TrainingShape() {
+  Shape s;
+  s.batch = 64;
+  s.hidden = {64, 64};
+  s.layer_norm = true;
+  return s;
+}
+
+// The machine's peak float rate on `threads` cores at the kernels' level: the
+// register-resident multiply-add loop (nn/isa_kernels.h) on every thread at
+// once, best of 3 runs of ~`seconds`.
+double PeakGflops(int threads, double seconds) {
+  const nn::IsaKernels& kernels = nn::Kernels();
+  int64_t iterations = 1 << 16;
+  auto run = [&](int64_t n) {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::thread> workers;
+    std::vector<double> flops(static_cast<size_t>(threads));
+    for (int t = 0; t < threads; ++t) {
+      workers.emplace_back([&, t] { flops[static_cast<size_t>(t)] = kernels.peak_flops_loop(n); });
+    }
+    for (auto& w : workers) w.join();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    double total = 0;
+    for (double f : flops) total += f;
+    return std::make_pair(total, s);
+  };
+  while (run(iterations).second < seconds / 4) iterations *= 2;
+  double best = 0;
+  for (int r = 0; r < 3; ++r) {
+    const auto [total, s] = run(iterations * 4);
+    best = std::max(best, total / s * 1e-9);
+  }
+  return best;
+}
 
 learner::DdpgfdConfig LearnerConfig(const Shape& shape) {
   learner::DdpgfdConfig c;
@@ -34,6 +76,7 @@ learner::DdpgfdConfig LearnerConfig(const Shape& shape) {
   c.act_dim = shape.act;
   c.actor_hidden = shape.hidden;
   c.critic_hidden = shape.hidden;
+  c.critic_layer_norm = shape.layer_norm;
   return c;
 }
 
@@ -142,6 +185,7 @@ double TorchUpdatesPerSecond(const std::string& python, const std::string& scrip
   std::ostringstream cmd;
   cmd << python << " " << script << " --threads " << threads << " --seconds " << seconds << " --batch "
       << shape.batch << " --obs " << shape.obs << " --act " << shape.act << " --hidden " << shape.hidden[0];
+  if (shape.layer_norm) cmd << " --layer-norm";
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.str().c_str(), "r"), pclose);
   if (!pipe) return -1;
   std::string last, line;
@@ -184,6 +228,8 @@ int main(int argc, char** argv) {
   nn::SelectKernels(kernels);
 
   const double flops = GemmSet(UpdateGemms(shape)).flops();
+  const Shape training = TrainingShape();
+  const double training_flops = GemmSet(UpdateGemms(training)).flops();
   for (int threads : thread_counts) {
     const std::string t = std::to_string(threads);
     benchmark::RegisterBenchmark(("update/threads:" + t).c_str(), [&shape, threads](benchmark::State& state) {
@@ -196,6 +242,16 @@ int main(int argc, char** argv) {
         benchmark::DoNotOptimize(priorities.data());
       }
       state.counters["updates_per_s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+    })->MinTime(min_time)->UseRealTime()->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("training_update/threads:" + t).c_str(), [&training, threads](benchmark::State& state) {
+      nn::SetComputeThreads(threads);
+      learner::DdpgfdLearner learner(LearnerConfig(training));
+      const auto batch = RandomBatch(training, 7);
+      std::vector<double> priorities;
+      for (auto _ : state) {
+        learner.Update(batch, &priorities);
+        benchmark::DoNotOptimize(priorities.data());
+      }
     })->MinTime(min_time)->UseRealTime()->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("gemms/threads:" + t).c_str(), [&shape, threads](benchmark::State& state) {
       nn::SetComputeThreads(threads);
@@ -227,6 +283,21 @@ int main(int argc, char** argv) {
     r["gemm_efficiency"] = gemm_s / update_s;  // achieved FLOP rate / GEMM FLOP rate
     r["torch_updates_per_s"] = torch > 0 ? nlohmann::json(torch) : nlohmann::json(nullptr);
     r["torch_ratio"] = torch > 0 ? nlohmann::json(1.0 / update_s / torch) : nlohmann::json(nullptr);
+    // Against the machine: the update's GFLOP/s / the multiply-add loop's on as many cores.
+    const double peak = PeakGflops(threads, std::min(1.0, min_time));
+    const double training_s = reporter.at("training_update/threads:" + t).seconds_per_iteration;
+    const double torch_training =
+        python.empty() ? -1 : TorchUpdatesPerSecond(python, torch_script, training, threads, min_time);
+    r["peak_gflops"] = peak;
+    r["peak_fraction"] = flops / update_s * 1e-9 / peak;
+    r["training_config_updates_per_s"] = 1.0 / training_s;
+    r["training_config_peak_fraction"] = training_flops / training_s * 1e-9 / peak;
+    r["training_config_torch_updates_per_s"] = torch_training > 0 ? nlohmann::json(torch_training) : nlohmann::json(nullptr);
+    r["training_config_torch_ratio"] =
+        torch_training > 0 ? nlohmann::json(1.0 / training_s / torch_training) : nlohmann::json(nullptr);
+    std::fprintf(stderr, "%8d peak %.1f GF/s: peak_fraction %.3f; training config (64x64, batch 64, layer norm) %.0f upd/s, "
+                 "peak_fraction %.3f\n", threads, peak, flops / update_s * 1e-9 / peak, 1.0 / training_s,
+                 training_flops / training_s * 1e-9 / peak);
     std::fprintf(stderr, "%8d %12.1f %13.2f %13.2f %10.3f %14.1f %10.2f\n", threads, 1.0 / update_s,
                  flops / update_s * 1e-9, flops / gemm_s * 1e-9, gemm_s / update_s, torch,
                  torch > 0 ? 1.0 / update_s / torch : 0.0);
@@ -235,6 +306,9 @@ int main(int argc, char** argv) {
       out["updates_per_s"] = r["updates_per_s"];
       out["gemm_efficiency"] = r["gemm_efficiency"];
       out["torch_ratio"] = r["torch_ratio"];
+      out["peak_fraction"] = r["peak_fraction"];
+      out["training_config_peak_fraction"] = r["training_config_peak_fraction"];
+      out["training_config_torch_ratio"] = r["training_config_torch_ratio"];
     }
   }
   out["kernels"] = nn::Kernels().name;

@@ -3,6 +3,12 @@
 // namespace DDPGFD_ISA_NS, its inline code (Eigen's) made private to it after
 // compilation (cmake/privatize_inline_symbols.sh). Nothing here may run at
 // load time: a level the CPU lacks is linked in but never called.
+// GCC 12's avx512fintrin.h trips -Wmaybe-uninitialized inside Eigen's AVX-512
+// sqrt (a false positive in a system header, fatal under -Werror); a pragma,
+// not a flag, so that clang-tidy reads this file's compile command unharmed.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <Eigen/Core>
 
 #include <cmath>
@@ -45,9 +51,42 @@ void Adam(float* params, const float* grads, float* m, float* v, int64_t n, floa
 
 void SetThreads(int threads) { Eigen::setNbThreads(threads); }
 
+// The widest vector of the level (the -march this file is compiled with).
+#if defined(__AVX512F__)
+#define DDPGFD_VECTOR_BYTES 64
+#elif defined(__AVX__)
+#define DDPGFD_VECTOR_BYTES 32
+#else
+#define DDPGFD_VECTOR_BYTES 16
+#endif
+using Packet = float __attribute__((vector_size(DDPGFD_VECTOR_BYTES)));
+constexpr int kLanes = DDPGFD_VECTOR_BYTES / 4;
+
+double PeakFlopsLoop(int64_t iterations) {
+  // 12 independent chains cover the FMA latency (4 cycles) on two ports; the
+  // values converge to 1 (x <- 0.9999 x + 0.0001): no overflow, no denormals.
+  constexpr int kChains = 12;
+  Packet acc[kChains];
+  for (int c = 0; c < kChains; ++c) {
+    for (int l = 0; l < kLanes; ++l) acc[c][l] = 0.5f + 0.01f * static_cast<float>(c + l);
+  }
+  Packet a, b;
+  for (int l = 0; l < kLanes; ++l) a[l] = 0.9999f, b[l] = 0.0001f;
+  for (int64_t i = 0; i < iterations; ++i) {
+    for (auto& x : acc) x = x * a + b;  // one FMA where the level has it (-ffp-contract=fast, GCC's default)
+  }
+  float sum = 0.0f;
+  for (const auto& x : acc) {
+    for (int l = 0; l < kLanes; ++l) sum += x[l];
+  }
+  volatile float sink = sum;  // keeps the loop
+  (void)sink;
+  return 2.0 * kChains * kLanes * static_cast<double>(iterations);
+}
+
 }  // namespace
 
 extern const IsaKernels kKernels;
-const IsaKernels kKernels{DDPGFD_ISA_NAME, Forward, WeightGrad, InputGrad, Adam, SetThreads};
+const IsaKernels kKernels{DDPGFD_ISA_NAME, Forward, WeightGrad, InputGrad, Adam, SetThreads, PeakFlopsLoop};
 
 }  // namespace ddpgfd::nn::DDPGFD_ISA_NS
