@@ -290,7 +290,7 @@ void ActorService::SendBatch(ddpgfd_msgs::transition_batch_t batch) {
   Publish(std::move(batch));
 }
 
-void ActorService::ServiceWindow(bool wait) {
+void ActorService::ServiceWindow(bool wait, const std::function<void()>& while_waiting) {
   const auto resend_ns = static_cast<int64_t>(config_.resend_after_s * 1e9);
   MutexLock lock(mutex_);
   while (true) {
@@ -312,6 +312,11 @@ void ActorService::ServiceWindow(bool wait) {
     if (!wait || stop_ || unacked_.size() < static_cast<size_t>(config_.max_unacked)) return;
     lock.WaitFor(wake_, std::chrono::milliseconds(100));
     heartbeat_.Beat();  // waiting for acknowledgements is the loop running
+    if (while_waiting) {
+      lock.Unlock();
+      while_waiting();
+      lock.Lock();
+    }
   }
 }
 
@@ -508,7 +513,7 @@ void ActorService::Run() {
         waiting = !config_.never_wait && unacked_.size() >= static_cast<size_t>(config_.max_unacked);
       }
       maybe_stats(waiting);
-      ServiceWindow(!config_.never_wait);
+      ServiceWindow(!config_.never_wait, [&] { maybe_stats(true); });
     }
     maybe_stats(false);
   }

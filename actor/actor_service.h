@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -115,7 +116,10 @@ class ActorService {
   void Publish(ddpgfd_msgs::transition_batch_t batch) EXCLUDES(mutex_);
   void SendLoop() EXCLUDES(mutex_);
   // Waits while max_unacked batches are out (sim actors); resends stale ones.
-  void ServiceWindow(bool wait) EXCLUDES(mutex_);
+  // `while_waiting` runs about every 100 ms while it waits (the actor's
+  // telemetry: an actor held by the replay server's rate limiter is waiting,
+  // not silent).
+  void ServiceWindow(bool wait, const std::function<void()>& while_waiting = {}) EXCLUDES(mutex_);
   void PublishStats(double steps_per_s, bool waiting) EXCLUDES(mutex_);
 
   bus::Bus& bus_;

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include "common/bus/bus.h"
@@ -222,6 +223,49 @@ TEST(ActorService, TheSummaryFileHoldsTheTotalsAndTheLastEvalEpisodesOutcomes) {
     EXPECT_EQ(j["noise_free"][i][1].get<bool>(), noise_free[i].second) << i;
   }
   std::remove(summary.c_str());
+}
+
+}  // namespace
+}  // namespace ddpgfd
+
+namespace ddpgfd {
+namespace {
+
+TEST(ActorService, AnActorHeldForItsAcknowledgementsKeepsReportingThatItWaits) {
+  // A sim actor whose batch the replay server holds (its rate limiter: the
+  // learner is behind) is waiting, not silent: `ddpgfd status` and the
+  // launcher read its ACTOR_STATS. Nothing acknowledges here, so after its
+  // first episode it waits for good.
+  bus::BusConfig bc;
+  bc.transport = bus::TransportKind::kInProcess;
+  bus::Bus bus(bc);
+  Mutex mutex;
+  std::vector<ddpgfd_msgs::actor_stats_t> stats;
+  auto sub = bus.Subscribe<ddpgfd_msgs::actor_stats_t>(bus::kActorStats, [&](const ddpgfd_msgs::actor_stats_t& s) {
+    MutexLock lock(mutex);
+    stats.push_back(s);
+  });
+  actor::ActorServiceConfig c;
+  c.actor_id = 4;
+  c.task = "slot";
+  c.initial_weights = true;
+  c.max_unacked = 1;
+  c.stats_every_s = 0.2;
+  c.resend_after_s = 3.0;  // no resend within the 2.5 s watched (and the stop waits at most this for acks)
+  actor::ActorService actor(bus, c);
+  std::thread run([&] { actor.Run(); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  const int64_t steps = actor.env_steps();
+  actor.Stop();
+  run.join();
+  EXPECT_EQ(actor.batches_sent(), 1);  // one episode, then held
+  MutexLock lock(mutex);
+  int waiting_reports = 0;
+  for (const auto& s : stats) {
+    if (s.waiting && s.env_steps_total == steps && s.unacked_batches == 1) ++waiting_reports;
+  }
+  // ~2.3 s of waiting at one report per 0.2 s: about 11; before the fix, none.
+  EXPECT_GE(waiting_reports, 6) << stats.size() << " reports in all";
 }
 
 }  // namespace
