@@ -11,6 +11,7 @@
 #endif
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 
 #include "nn/isa_kernels.h"
@@ -40,13 +41,39 @@ void InputGrad(const float* w, const float* d, float* g, int m, int k, int n) {
       Eigen::Map<const RowMajor>(w, m, k).transpose() * Eigen::Map<const ColMajor>(d, m, n);
 }
 
+// Every element goes through the same vector instructions, the last partial
+// vector too (through a padded copy): a result must not depend on where the
+// heap put the buffers. Eigen's own loop peels a scalar head up to the next
+// aligned address, and its scalar and vector paths round differently (exact
+// vs approximated sqrt, separate vs fused multiply-subtract): a learner whose
+// parameters malloc placed 16 bytes further along trained differently.
 void Adam(float* params, const float* grads, float* m, float* v, int64_t n, float lr, float beta1, float beta2, float eps,
           float c1, float c2) {
-  Eigen::Map<Vec> p(params, n), mm(m, n), vv(v, n);
-  const Eigen::Map<const Vec> g(grads, n);
-  mm = beta1 * mm + (1.0f - beta1) * g;               // m_t = b1 m + (1 - b1) g
-  vv = beta2 * vv + (1.0f - beta2) * g.cwiseProduct(g);  // v_t = b2 v + (1 - b2) g^2
-  p.array() -= lr * (mm.array() / c1) / ((vv.array() / c2).sqrt() + eps);
+  namespace ei = Eigen::internal;
+  using P = ei::packet_traits<float>::type;
+  constexpr int64_t kWidth = ei::packet_traits<float>::size;
+  const P b1 = ei::pset1<P>(beta1), one_b1 = ei::pset1<P>(1.0f - beta1), b2 = ei::pset1<P>(beta2),
+          one_b2 = ei::pset1<P>(1.0f - beta2), rate = ei::pset1<P>(lr), inv_c1 = ei::pset1<P>(1.0f / c1),
+          inv_c2 = ei::pset1<P>(1.0f / c2), epsilon = ei::pset1<P>(eps);
+  auto step = [&](float* p, const float* g, float* mm, float* vv) {
+    const P gp = ei::ploadu<P>(g);
+    const P mt = ei::padd(ei::pmul(b1, ei::ploadu<P>(mm)), ei::pmul(one_b1, gp));                // m_t = b1 m + (1 - b1) g
+    const P vt = ei::padd(ei::pmul(b2, ei::ploadu<P>(vv)), ei::pmul(one_b2, ei::pmul(gp, gp)));  // v_t = b2 v + (1 - b2) g^2
+    // p -= lr (m_t / c1) / (sqrt(v_t / c2) + eps)
+    const P denom = ei::padd(ei::psqrt(ei::pmul(vt, inv_c2)), epsilon);
+    ei::pstoreu(p, ei::psub(ei::ploadu<P>(p), ei::pdiv(ei::pmul(rate, ei::pmul(mt, inv_c1)), denom)));
+    ei::pstoreu(mm, mt);
+    ei::pstoreu(vv, vt);
+  };
+  int64_t i = 0;
+  for (; i + kWidth <= n; i += kWidth) step(params + i, grads + i, m + i, v + i);
+  if (i < n) {
+    float p[kWidth] = {}, g[kWidth] = {}, mm[kWidth] = {}, vv[kWidth] = {};
+    const int64_t rest = n - i;
+    std::copy_n(params + i, rest, p), std::copy_n(grads + i, rest, g), std::copy_n(m + i, rest, mm), std::copy_n(v + i, rest, vv);
+    step(p, g, mm, vv);
+    std::copy_n(p, rest, params + i), std::copy_n(mm, rest, m + i), std::copy_n(vv, rest, v + i);
+  }
 }
 
 void SetThreads(int threads) { Eigen::setNbThreads(threads); }

@@ -5,6 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <vector>
+
+#include "nn/isa_kernels.h"
 
 namespace ddpgfd::learner {
 namespace {
@@ -185,6 +191,55 @@ TEST(DdpgfdUpdate, TerminalStatesDoNotBootstrap) {
   const double q = Q(-1, -0.4);
   EXPECT_NEAR(m.l1, (10 - q) * (10 - q) / 2, 1e-4);
   EXPECT_NEAR(m.ln, 0.5 * (10 - q) * (10 - q) / 2, 1e-4);
+}
+
+// A run is reproducible only if its numbers do not depend on where malloc
+// placed the learner: the same learner built eight times, each in new memory
+// after a block of another size takes the same three updates to the same
+// bits, at every kernel level this CPU runs. (Under AVX2 and AVX-512 the
+// actor's Adam step once changed with its parameters' address mod 32.)
+TEST(DdpgfdUpdate, TheSameBitsWhereverTheHeapPutsTheLearner) {
+  core::TransitionBatch b;
+  b.Resize(2, 2, 64);
+  for (int i = 0; i < 64; ++i) {
+    const auto x = static_cast<float>(i);
+    b.s.col(i) << std::sin(x), std::cos(x);
+    b.s_next.col(i) << std::sin(x + 1), std::cos(x + 1);
+    b.s_n.col(i) << std::sin(x + 5), std::cos(x + 5);
+    b.a.col(i) << std::tanh(std::sin(3 * x)), std::tanh(std::cos(2 * x));
+    b.r[i] = i % 9 == 0 ? 1.0f : 0.0f;
+    b.n_step_return[i] = b.r[i];
+    b.gamma_n[i] = 0.5f;
+    b.weight[i] = 1.0f;
+  }
+  for (const nn::IsaLevel& level : nn::IsaLevels()) {
+    if (!level.runnable) continue;
+    std::vector<std::vector<char>> heap;
+    std::vector<std::unique_ptr<DdpgfdLearner>> learners;  // kept: each one gets new memory
+    std::set<uintptr_t> placements;  // address mod 64 of the actor's parameters
+    nn::Vector want_actor, want_critic;
+    for (int state = 0; state < 8; ++state) {
+      heap.emplace_back(static_cast<size_t>(16 * state + 8));
+      DdpgfdConfig c;
+      c.obs_dim = 2;
+      c.act_dim = 2;
+      c.actor_hidden = c.critic_hidden = {64, 64};
+      c.kernels = level.kernels->name;
+      DdpgfdLearner& l = *learners.emplace_back(std::make_unique<DdpgfdLearner>(c));
+      placements.insert(reinterpret_cast<uintptr_t>(l.actor().params().data()) % 64);
+      std::vector<double> priorities;
+      for (int u = 0; u < 3; ++u) l.Update(b, &priorities);
+      if (state == 0) {
+        want_actor = l.actor().params();
+        want_critic = l.critic().params();
+      } else {
+        EXPECT_TRUE(l.actor().params() == want_actor) << level.kernels->name << ", heap state " << state;
+        EXPECT_TRUE(l.critic().params() == want_critic) << level.kernels->name << ", heap state " << state;
+      }
+    }
+    EXPECT_GE(placements.size(), 2u) << "the heap states did not move the learner: the test would see nothing";
+  }
+  nn::SelectKernels("auto");
 }
 
 TEST(DdpgfdConfig, BadValuesNameTheField) {

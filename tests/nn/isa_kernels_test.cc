@@ -8,6 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "nn/adam.h"
@@ -114,6 +117,74 @@ TEST(IsaKernels, EveryRunnableLevelComputesTheBaselinesProductsAndAdam) {
     }
   }
   EXPECT_GE(levels_run, 1);
+}
+
+// A buffer the heap places 16 bytes further along must not change a single
+// bit: a training run is reproducible only if its numbers do not depend on
+// where malloc put the networks (a vector loop that peels a scalar head up to
+// the next aligned address computes those elements differently -- exact vs
+// approximate sqrt, fused vs separate multiply-add). Each buffer moved on its
+// own by 0..15 floats, against the same call at 64-byte-aligned addresses.
+TEST(IsaKernels, NoResultDependsOnWhereItsBuffersLie) {
+  constexpr size_t kSlack = 16;  // floats: every offset mod 64 bytes
+  struct Buffer {
+    std::vector<float> storage;
+    float* at = nullptr;
+    Buffer(const std::vector<float>& values, size_t offset) : storage(values.size() + 2 * kSlack) {
+      const auto base = reinterpret_cast<uintptr_t>(storage.data());
+      at = storage.data() + (64 - base % 64) % 64 / sizeof(float) + offset;  // 64-aligned, then moved
+      std::copy(values.begin(), values.end(), at);
+    }
+    std::vector<float> Values(size_t n) const { return {at, at + n}; }
+  };
+  // Gradients from 1e-9 to 1 in magnitude: where |g| nears Adam's epsilon the
+  // step is not +-lr exactly, so its rounding shows how it was computed.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> exponent(-9.0f, 0.0f);
+  const int64_t n = 4482;  // the slot actor's parameter count (2-64-64-2)
+  std::vector<float> grads(static_cast<size_t>(n)), zeros(static_cast<size_t>(n), 0.0f);
+  for (size_t i = 0; i < grads.size(); ++i) grads[i] = (i % 2 ? 1.0f : -1.0f) * std::pow(10.0f, exponent(rng));
+  // Parameters near the step's size (1e-3): p - lr q then rounds in the step's
+  // own bits, where a fused and a separate multiply-subtract differ.
+  auto params = Random(static_cast<size_t>(n), 12);
+  for (auto& p : params) p *= 3e-3f;
+  auto second = Random(static_cast<size_t>(n), 13);
+  for (auto& x : second) x = 1e-6f * x * x;
+  const int m = 64, k = 42, b = 64;
+  const auto w = Random(static_cast<size_t>(m * k), 14), x = Random(static_cast<size_t>(k * b), 15),
+             d = Random(static_cast<size_t>(m * b), 16);
+  std::mt19937_64 offsets(17);
+  auto offset = [&](bool aligned) { return aligned ? size_t{0} : static_cast<size_t>(offsets() % kSlack); };
+  for (const IsaLevel& level : IsaLevels()) {
+    if (!level.runnable) continue;
+    const IsaKernels& kern = *level.kernels;
+    std::vector<float> want[6];
+    for (int trial = 0; trial < 40; ++trial) {
+      const bool aligned = trial == 0;
+      // Adam at its first step (m = v = 0) and at a later one.
+      Buffer p1(params, offset(aligned)), g1(grads, offset(aligned)), m1(zeros, offset(aligned)), v1(zeros, offset(aligned));
+      kern.adam(p1.at, g1.at, m1.at, v1.at, n, 1e-3f, 0.9f, 0.999f, 1e-8f, 0.1f, 0.001f);
+      Buffer p2(params, offset(aligned)), g2(grads, offset(aligned)), m2(grads, offset(aligned)), v2(second, offset(aligned));
+      kern.adam(p2.at, g2.at, m2.at, v2.at, n, 1e-3f, 0.9f, 0.999f, 1e-8f, 0.271f, 0.003f);
+      Buffer wb(w, offset(aligned)), xb(x, offset(aligned)), db(d, offset(aligned));
+      Buffer out(std::vector<float>(static_cast<size_t>(m * b), 7.0f), offset(aligned));
+      Buffer dw(w, offset(aligned)), g(std::vector<float>(static_cast<size_t>(k * b), 7.0f), offset(aligned));
+      kern.forward(wb.at, xb.at, out.at, m, k, b);
+      kern.weight_grad(db.at, xb.at, dw.at, m, k, b);
+      kern.input_grad(wb.at, db.at, g.at, m, k, b);
+      const std::vector<float> got[6] = {p1.Values(static_cast<size_t>(n)), p2.Values(static_cast<size_t>(n)),
+                                         m2.Values(static_cast<size_t>(n)), out.Values(static_cast<size_t>(m * b)),
+                                         dw.Values(static_cast<size_t>(m * k)), g.Values(static_cast<size_t>(k * b))};
+      const char* names[6] = {"adam step 1", "adam step 3", "adam m", "forward", "weight_grad", "input_grad"};
+      for (int r = 0; r < 6; ++r) {
+        if (aligned) {
+          want[r] = got[r];
+        } else {
+          EXPECT_TRUE(got[r] == want[r]) << kern.name << " " << names[r] << " moved in trial " << trial;
+        }
+      }
+    }
+  }
 }
 
 TEST(IsaKernels, ANetworkGivesTheSameOutputsAndGradientsAtEveryLevel) {
