@@ -29,6 +29,7 @@ void LearnerServiceConfig::Validate() const {
   }
   if (pretrain_updates < 0) throw StartupError("pretrain_updates: must be >= 0");
   if (publish_every < 1) throw StartupError("publish_every: must be >= 1");
+  if (threads < 1 || threads > 256) throw StartupError("threads: must be in [1, 256]");
   RequireSeconds("checkpoint_every_s", checkpoint_every_s);
   if (max_updates < 0) throw StartupError("max_updates: must be >= 0");
   RequireSeconds("request_timeout_s", request_timeout_s);
@@ -53,6 +54,8 @@ void RegisterLearnerServiceConfig(ConfigRegistry& r, LearnerServiceConfig& c) {
   r.Add("max_updates", &c.max_updates, "stop after this many updates (0: until stopped)");
   r.Add("request_timeout_s", &c.request_timeout_s, "resend in-flight sample requests after this long without an answer");
   r.Add("stats_every_s", &c.stats_every_s, "seconds between LEARNER_STATS messages");
+  r.Add("threads", &c.threads,
+        "threads for the network products: up to this many, the fastest count measured (every 10 s); 1: one");
 }
 
 LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, const DdpgfdConfig& learner_config,
@@ -60,6 +63,7 @@ LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, const
     : bus_(bus),
       config_((config.Validate(), std::move(config))),
       learner_(learner_config),
+      thread_tuner_(config_.threads),
       normalizer_(std::move(normalizer)),
       versions_(config_.checkpoint_dir),
       request_pub_(bus.MakePublisher(bus::kSampleRequest)),
@@ -214,7 +218,7 @@ bool LearnerService::Learn(const ddpgfd_msgs::sample_response_t& response, const
       continue;
     }
     const bool pretraining = !pretrained_;
-    last_ = learner_.Update(sample_.batch, &priorities_, !(pretraining && config_.pretrain_critic_only));
+    thread_tuner_.Run([&] { last_ = learner_.Update(sample_.batch, &priorities_, !(pretraining && config_.pretrain_critic_only)); });
     for (size_t i = 0; i < sample_.keys.size(); ++i) {
       ddpgfd_msgs::replay_key_t k{};
       k.slot = sample_.keys[i].slot;

@@ -16,6 +16,7 @@
 #include "common/process/heartbeat.h"
 #include "core/observation_normalizer.h"
 #include "core/sampled_batch.h"
+#include "nn/compute_thread_tuner.h"
 
 namespace ddpgfd::learner {
 
@@ -38,6 +39,9 @@ struct LearnerServiceConfig {
   int64_t max_updates = 0;          // stop after this many updates (0: until stopped)
   double request_timeout_s = 2.0;   // resend what is in flight after hearing nothing this long
   double stats_every_s = 1.0;
+  // Up to this many threads for the network products, the count picked by
+  // measurement (nn/compute_thread_tuner.h); 1: one, reproducibly.
+  int32_t threads = 1;
 
   void Validate() const;  // throws StartupError naming the field
 };
@@ -91,6 +95,7 @@ class LearnerService {
   bus::Bus& bus_;
   LearnerServiceConfig config_;
   DdpgfdLearner learner_;
+  nn::ComputeThreadTuner thread_tuner_;  // the learning thread's
   core::ObservationNormalizer normalizer_;
   VersionReservation versions_;
   std::atomic<int64_t> version_{-1};

@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   learner::DdpgfdConfig learner_config;
   std::string normalizer_path;
   std::vector<int32_t> hidden{64, 64};
-  int32_t obs_dim = 0, act_dim = 0, threads = 1;
+  int32_t obs_dim = 0, act_dim = 0;
   int64_t seed = 1;
   double replay_wait_s = 300.0;
   ConfigRegistry registry;
@@ -59,7 +59,6 @@ int main(int argc, char** argv) {
                "empty: none");
   registry.Add("hidden", &hidden, "hidden layer widths of actor and critic");
   registry.Add("seed", &seed, "seed of the network initialisation");
-  registry.Add("threads", &threads, "threads for the network products");
   const ServiceSpec spec{"ddpgfd-learner",
                          "The DDPGfD learner: pre-trains on demonstrations, then learns from prioritized minibatches "
                          "it requests from ddpgfd-replay, sends priorities back, publishes versioned policy weights, "
@@ -67,7 +66,6 @@ int main(int argc, char** argv) {
                          [] { return "learner"; }};
   return RunService(argc, argv, spec, registry, [&] {
     nn::InitComputeRuntime();
-    nn::SetComputeThreads(threads);
     if (bus_config.dds_role.empty()) bus_config.dds_role = spec.role();  // its DDS Security certificate
     bus::Bus bus(bus_config);
     if (obs_dim == 0 || act_dim == 0) {

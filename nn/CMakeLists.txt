@@ -28,5 +28,5 @@ foreach(level IN LISTS DDPGFD_ISA_LEVELS)
   list(APPEND isa_objects ${private_object})
 endforeach()
 
-ddpgfd_add_library(nn SOURCES mlp.cc adam.cc param_file.cc compute_runtime.cc isa_kernels.cc ${isa_objects}
+ddpgfd_add_library(nn SOURCES mlp.cc adam.cc param_file.cc compute_runtime.cc compute_thread_tuner.cc isa_kernels.cc ${isa_objects}
                    DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -114,6 +114,7 @@ set_tests_properties(three_host_test PROPERTIES TIMEOUT 400 LABELS "integration;
 # Learning core.
 ddpgfd_add_test(mlp_test SOURCES nn/mlp_test.cc DEPS ddpgfd::nn)
 ddpgfd_add_test(isa_kernels_test SOURCES nn/isa_kernels_test.cc DEPS ddpgfd::nn LABELS nn)
+ddpgfd_add_test(compute_thread_tuner_test SOURCES nn/compute_thread_tuner_test.cc DEPS ddpgfd::nn LABELS nn)
 # A portable build's binaries hold AVX / SSE4 only in the wider levels' kernels.
 if(NOT DDPGFD_NATIVE)
   add_test(NAME isa_isolation_test COMMAND ${PROJECT_SOURCE_DIR}/tests/nn/isa_isolation_test.sh

@@ -7,11 +7,17 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <chrono>
-#include <thread>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
+#include <thread>
+#include <utility>
 #include <random>
 #include <sstream>
 #include <string>
@@ -20,6 +26,7 @@
 #include "bench/support/collecting_reporter.h"
 #include "learner/ddpgfd_update.h"
 #include "nn/compute_runtime.h"
+#include "nn/compute_thread_tuner.h"
 #include "nn/isa_kernels.h"
 
 using namespace ddpgfd;
@@ -203,6 +210,75 @@ double TorchUpdatesPerSecond(const std::string& python, const std::string& scrip
   }
 }
 
+// Updates/s over `seconds` of a plain loop: at a fixed thread count, or
+// through the tuner (nn/compute_thread_tuner.h) allowed up to `threads`, as
+// `--threads` runs the learner. A plain loop, not google-benchmark: the tuner
+// must see consecutive units.
+double LoopUpdatesPerSecond(const Shape& shape, int threads, bool tuned, double seconds) {
+  nn::SetComputeThreads(tuned ? 1 : threads);
+  nn::ComputeThreadTuner tuner(tuned ? threads : 1);
+  learner::DdpgfdLearner learner(LearnerConfig(shape));
+  const auto batch = RandomBatch(shape, 7);
+  std::vector<double> priorities;
+  learner.Update(batch, &priorities);  // sizes the buffers
+  const auto start = std::chrono::steady_clock::now();
+  int64_t updates = 0;
+  double elapsed = 0.0;
+  while (elapsed < seconds) {
+    tuner.Run([&] { learner.Update(batch, &priorities); });
+    ++updates;
+    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  nn::SetComputeThreads(1);
+  return static_cast<double>(updates) / elapsed;
+}
+
+// A CPU hog in a child process (the "busy second core" of the issue) while alive.
+class CpuHog {
+ public:
+  CpuHog() : pid_(fork()) {
+    if (pid_ == 0) {
+      volatile uint64_t x = 0;
+      for (;;) x = x + 1;  // until killed
+    }
+    if (pid_ < 0) throw std::runtime_error("fork failed");
+  }
+  ~CpuHog() {
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+  CpuHog(const CpuHog&) = delete;
+  CpuHog& operator=(const CpuHog&) = delete;
+
+ private:
+  pid_t pid_;
+};
+
+// 1 thread, `threads` fixed, and the tuner up to `threads`, for both shapes,
+// on a quiet machine and beside a CPU hog; the verdict is whether the tuned
+// run kept >= 95% of one thread's rate in every case (5%: this VM's noise
+// between back-to-back loops).
+nlohmann::json ThreadChoice(const Shape& shape, const Shape& training, int threads, double seconds) {
+  nlohmann::json out;
+  bool never_slower = true;
+  for (const bool hog : {false, true}) {
+    std::unique_ptr<CpuHog> busy = hog ? std::make_unique<CpuHog>() : nullptr;
+    for (const auto& [name, s] : {std::pair{"update", shape}, std::pair{"training_config", training}}) {
+      const double one = LoopUpdatesPerSecond(s, 1, false, seconds);
+      const double fixed = LoopUpdatesPerSecond(s, threads, false, seconds);
+      const double tuned = LoopUpdatesPerSecond(s, threads, true, seconds);
+      nlohmann::json r{{"one_thread", one}, {"fixed_threads", fixed}, {"tuned", tuned}, {"tuned_vs_one", tuned / one}};
+      never_slower = never_slower && tuned >= 0.95 * one;
+      out[hog ? "with_cpu_hog" : "quiet"][name] = r;
+      std::fprintf(stderr, "%-16s %-16s updates/s: 1 thread %8.1f, %d fixed %8.1f, tuned up to %d %8.1f (%.2f of one)\n",
+                   hog ? "beside a CPU hog" : "quiet", name, one, threads, fixed, threads, tuned, tuned / one);
+    }
+  }
+  out["threads"] = threads;
+  out["tuned_never_slower_than_one"] = never_slower;
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -220,6 +296,10 @@ int main(int argc, char** argv) {
   app.add_option("--kernels", kernels, "x86-64 level of the network kernels (auto | x86-64 | x86-64-v2 | x86-64-v3 | x86-64-v4)");
   app.add_option("--python", python, "Python with torch for the reference ('' to skip)");
   app.add_option("--torch-script", torch_script, "the PyTorch reference script");
+  double choice_seconds = 4.0;
+  app.add_option("--thread-choice-seconds", choice_seconds,
+                 "seconds per loop of the thread-choice measurement (1 / fixed / tuned, quiet and beside a CPU hog; "
+                 "0 skips it)");
   CLI11_PARSE(app, argc, argv);
   if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
     std::fprintf(stderr, "--kernels: %s\n", problem.c_str());
@@ -311,6 +391,8 @@ int main(int argc, char** argv) {
       out["training_config_torch_ratio"] = r["training_config_torch_ratio"];
     }
   }
+  const int most = *std::max_element(thread_counts.begin(), thread_counts.end());
+  if (choice_seconds > 0 && most > 1) out["thread_choice"] = ThreadChoice(shape, training, most, choice_seconds);
   out["kernels"] = nn::Kernels().name;
   std::printf("%s\n", out.dump().c_str());
   return 0;

@@ -15,6 +15,7 @@
 #include "common/error.h"
 #include "common/time.h"
 #include "nn/compute_runtime.h"
+#include "nn/compute_thread_tuner.h"
 #include "core/observation_normalizer.h"
 #include "nn/param_file.h"
 #include "sim/environment.h"
@@ -42,7 +43,8 @@ void WriteOutputs(const TrainConfig& c, const TrainResult& result, const learner
 
 TrainResult Train(const TrainConfig& config, const std::function<void(const std::string&)>& progress) {
   config.Validate();
-  nn::SetComputeThreads(config.threads);
+  nn::SetComputeThreads(1);  // the tuner raises it where more threads measure faster
+  nn::ComputeThreadTuner threads(config.threads);
   const auto start = std::chrono::steady_clock::now();
   auto env = sim::MakeEnvironment(config.task);
   TrainConfig c = config;
@@ -96,10 +98,10 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
     if (!replay.Sample(c.batch, c.beta, rng, sample, demos_only)) return;
     norm.ApplyToBatch(sample.batch);
     if (c.algo == Algo::kBc) {
-      last.actor_loss = learner.BehaviourCloningStep(sample.batch);
+      threads.Run([&] { last.actor_loss = learner.BehaviourCloningStep(sample.batch); });
       return;
     }
-    last = learner.Update(sample.batch, &priorities, update_actor);
+    threads.Run([&] { last = learner.Update(sample.batch, &priorities, update_actor); });
     for (size_t i = 0; i < sample.keys.size(); ++i) replay.UpdatePriority(sample.keys[i], priorities[i]);
   };
   for (int k = 0; k < c.pretrain_updates && c.HasDemos(); ++k) learn(true, !c.pretrain_critic_only);

@@ -46,7 +46,9 @@ void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
   r.AddEnum("algo", &c.algo, AlgoNames(), "ddpgfd (DDPG without demonstrations) or behaviour cloning");
   r.Add("demos", &c.demos, "N scripted demonstrations, or a demonstration log (ddpgfd demos)");
   r.Add("seed", &c.seed, "random seed");
-  r.Add("threads", &c.threads, "threads for the network products (Eigen/OpenMP)");
+  r.Add("threads", &c.threads,
+        "threads for the network products (Eigen/OpenMP): up to this many, the fastest count measured (every 10 s); "
+        "1: one, reproducibly");
   r.Add("out", &c.out, "output directory: curve.csv, summary.json, policy.nn, curve.png");
   r.Add("env-steps", &c.env_steps, "environment steps to train for");
   r.Add("updates-per-step", &c.updates_per_step, "learning updates per environment step");
