@@ -228,3 +228,5 @@ set_tests_properties(status_live_test PROPERTIES TIMEOUT 300 LABELS "integration
 # bench/run paper's aggregator and runner on hand-made runs and a fake ddpgfd (no C++ build).
 add_test(NAME paper_aggregate_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/paper_aggregate_test.py)
 set_tests_properties(paper_aggregate_test PROPERTIES LABELS bench TIMEOUT 60)
+add_test(NAME scaling_plot_test COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/scaling_plot_test.py)
+set_tests_properties(scaling_plot_test PROPERTIES LABELS bench TIMEOUT 60)

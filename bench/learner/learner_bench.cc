@@ -224,7 +224,7 @@ double LoopUpdatesPerSecond(const Shape& shape, int threads, bool tuned, double 
   const auto start = std::chrono::steady_clock::now();
   int64_t updates = 0;
   double elapsed = 0.0;
-  while (elapsed < seconds) {
+  while (elapsed < seconds || updates < 3) {
     tuner.Run([&] { learner.Update(batch, &priorities); });
     ++updates;
     elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -255,27 +255,65 @@ class CpuHog {
 };
 
 // 1 thread, `threads` fixed, and the tuner up to `threads`, for both shapes,
-// on a quiet machine and beside a CPU hog; the verdict is whether the tuned
-// run kept >= 95% of one thread's rate in every case (5%: this VM's noise
-// between back-to-back loops).
-nlohmann::json ThreadChoice(const Shape& shape, const Shape& training, int threads, double seconds) {
+// on a quiet machine and beside a CPU hog, each the median of `rounds`
+// interleaved loops (this VM's rate drifts 10-30% between loops a few seconds
+// apart). The verdict: the tuned rate kept >= 90% of one thread's in every case.
+nlohmann::json ThreadChoice(const Shape& shape, const Shape& training, int threads, double seconds, int rounds) {
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
   nlohmann::json out;
   bool never_slower = true;
   for (const bool hog : {false, true}) {
     std::unique_ptr<CpuHog> busy = hog ? std::make_unique<CpuHog>() : nullptr;
     for (const auto& [name, s] : {std::pair{"update", shape}, std::pair{"training_config", training}}) {
-      const double one = LoopUpdatesPerSecond(s, 1, false, seconds);
-      const double fixed = LoopUpdatesPerSecond(s, threads, false, seconds);
-      const double tuned = LoopUpdatesPerSecond(s, threads, true, seconds);
-      nlohmann::json r{{"one_thread", one}, {"fixed_threads", fixed}, {"tuned", tuned}, {"tuned_vs_one", tuned / one}};
-      never_slower = never_slower && tuned >= 0.95 * one;
+      std::vector<double> ones, fixeds, tuneds;
+      for (int r = 0; r < rounds; ++r) {
+        ones.push_back(LoopUpdatesPerSecond(s, 1, false, seconds));
+        fixeds.push_back(LoopUpdatesPerSecond(s, threads, false, seconds));
+        tuneds.push_back(LoopUpdatesPerSecond(s, threads, true, seconds));
+      }
+      const double one = median(ones), fixed = median(fixeds), tuned = median(tuneds);
+      nlohmann::json r{{"one_thread", one}, {"fixed_threads", fixed}, {"tuned", tuned}, {"tuned_vs_one", tuned / one},
+                       {"one_thread_loops", ones}, {"fixed_threads_loops", fixeds}, {"tuned_loops", tuneds}};
+      never_slower = never_slower && tuned >= 0.9 * one;
       out[hog ? "with_cpu_hog" : "quiet"][name] = r;
       std::fprintf(stderr, "%-16s %-16s updates/s: 1 thread %8.1f, %d fixed %8.1f, tuned up to %d %8.1f (%.2f of one)\n",
                    hog ? "beside a CPU hog" : "quiet", name, one, threads, fixed, threads, tuned, tuned / one);
     }
   }
   out["threads"] = threads;
+  out["rounds"] = rounds;
+  out["seconds_per_loop"] = seconds;
   out["tuned_never_slower_than_one"] = never_slower;
+  return out;
+}
+
+// Updates/s and GFLOP/s on one thread against the networks' width (both
+// hidden layers) and the batch, obs 42 / act 7, no layer norm; `seconds` per
+// point (at least 3 updates).
+nlohmann::json Grid(const std::vector<int>& widths, const std::vector<int>& batches, double seconds) {
+  nlohmann::json out;
+  out["benchmark"] = "learner_scaling";
+  out["threads"] = 1;
+  out["kernels"] = nn::Kernels().name;
+  const double peak = PeakGflops(1, 0.5);
+  out["peak_gflops"] = peak;
+  for (const int w : widths) {
+    for (const int b : batches) {
+      Shape s;
+      s.hidden = {w, w};
+      s.batch = b;
+      const double flops = GemmSet(UpdateGemms(s)).flops();
+      const double per_s = LoopUpdatesPerSecond(s, 1, false, seconds);
+      const double gflops = per_s * flops * 1e-9;
+      out["rows"].push_back({{"width", w}, {"batch", b}, {"updates_per_s", per_s}, {"flops_per_update", flops},
+                             {"gflops", gflops}, {"peak_fraction", gflops / peak}});
+      std::fprintf(stderr, "width %4d batch %5d: %9.1f updates/s, %6.1f GF/s (%.2f of peak)\n", w, b, per_s, gflops,
+                   gflops / peak);
+    }
+  }
   return out;
 }
 
@@ -296,16 +334,26 @@ int main(int argc, char** argv) {
   app.add_option("--kernels", kernels, "x86-64 level of the network kernels (auto | x86-64 | x86-64-v2 | x86-64-v3 | x86-64-v4)");
   app.add_option("--python", python, "Python with torch for the reference ('' to skip)");
   app.add_option("--torch-script", torch_script, "the PyTorch reference script");
-  double choice_seconds = 4.0;
+  double choice_seconds = 2.0;
+  int choice_rounds = 5;
+  app.add_option("--thread-choice-rounds", choice_rounds, "interleaved loops per mode of the thread-choice measurement");
   app.add_option("--thread-choice-seconds", choice_seconds,
                  "seconds per loop of the thread-choice measurement (1 / fixed / tuned, quiet and beside a CPU hog; "
                  "0 skips it)");
+  std::vector<int> grid_widths, grid_batches{32, 64, 128, 256, 512, 1024};
+  app.add_option("--grid", grid_widths,
+                 "instead: updates/s on one thread against width, e.g. --grid 32 64 128 256 512 (JSON 'learner_scaling')");
+  app.add_option("--grid-batches", grid_batches, "the batches of --grid")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
     std::fprintf(stderr, "--kernels: %s\n", problem.c_str());
     return 2;
   }
   nn::SelectKernels(kernels);
+  if (!grid_widths.empty()) {
+    std::printf("%s\n", Grid(grid_widths, grid_batches, std::min(min_time, 1.0)).dump().c_str());
+    return 0;
+  }
 
   const double flops = GemmSet(UpdateGemms(shape)).flops();
   const Shape training = TrainingShape();
@@ -392,7 +440,7 @@ int main(int argc, char** argv) {
     }
   }
   const int most = *std::max_element(thread_counts.begin(), thread_counts.end());
-  if (choice_seconds > 0 && most > 1) out["thread_choice"] = ThreadChoice(shape, training, most, choice_seconds);
+  if (choice_seconds > 0 && most > 1) out["thread_choice"] = ThreadChoice(shape, training, most, choice_seconds, std::max(1, choice_rounds));
   out["kernels"] = nn::Kernels().name;
   std::printf("%s\n", out.dump().c_str());
   return 0;

@@ -55,12 +55,12 @@ import json
 import math
 import os
 import re
-import shutil
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 import demolog  # noqa: E402
+from gnuplot import Figures, gp_quote  # noqa: E402
 
 TASKS = ["peg", "drive", "clip", "cable"]
 METHODS = ["ddpgfd_sparse", "ddpgfd_shaped", "ddpg_sparse", "ddpg_shaped", "bc"]
@@ -207,45 +207,8 @@ def mean_curve(runs):
     return points
 
 
-def gp_quote(s):
-    return "'" + str(s).replace("'", "''") + "'"
-
-
 def fmt(v, digits=2):
     return "-" if v is None else f"{v:.{digits}f}"
-
-
-class Figures:
-    def __init__(self, out):
-        self.out, self.written = out, []
-        self.plot_dir = os.path.join(out, "plot")
-        self.gnuplot = shutil.which("gnuplot")
-        if not self.gnuplot:
-            print("paper: no gnuplot (scripts/setup installs gnuplot-nox): no figures", file=sys.stderr)
-
-    def data(self, name, rows):
-        os.makedirs(self.plot_dir, exist_ok=True)
-        path = os.path.join(self.plot_dir, name)
-        with open(path, "w") as f:
-            for r in rows:
-                f.write(" ".join("?" if v is None else str(v) for v in r) + "\n")
-        return path
-
-    def run(self, png, terminal, lines):
-        if not self.gnuplot:
-            return
-        path = os.path.join(self.out, png)
-        script = [f"set terminal pngcairo {terminal}", f"set output {gp_quote(path)}", "set datafile missing '?'",
-                  "set grid", "set key noenhanced", "set title noenhanced"] + lines
-        os.makedirs(self.plot_dir, exist_ok=True)
-        with open(os.path.join(self.plot_dir, png.replace(".png", ".gp")), "w") as f:
-            f.write("\n".join(script) + "\n")
-        r = subprocess.run([self.gnuplot], input="\n".join(script) + "\n", text=True, capture_output=True,
-                           check=False)
-        if r.returncode != 0 or not os.path.exists(path):
-            print(f"paper: gnuplot failed for {png}: {r.stderr.strip()[-500:]}", file=sys.stderr)
-        else:
-            self.written.append(png)
 
 
 # Columns of the plot data files: env_step, seeds, then mean, low, high of each quantity.
@@ -407,7 +370,7 @@ def main(out):
             for s in sorted(g["done"]):
                 w.writerow(["" if v is None else v for v in g["done"][s]["row"]])
 
-    fig = Figures(out)
+    fig = Figures(out, "paper")
     draw(fig, tasks_out, curves_by_task, series)
 
     print(f"{'task':6} {'method':24} {'seeds':>5} {'final success':>13} {'steps to 90% per seed':>24} "

@@ -116,7 +116,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--batches-per-request", batches_per_request, "the learner's minibatches per sample request")
       ->capture_default_str();
+  bool ingest_only = false;
+  app.add_flag("--ingest-only", ingest_only, "only the ingest phase (bench/run scaling)");
   CLI11_PARSE(app, argc, argv);
+  if (ingest_only) repeats = 0;
   const fs::path dir = fs::temp_directory_path() / ("ddpgfd-bench-stack-" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string replay_bin = bin + "/replay_server/ddpgfd-replay", learner_bin = bin + "/learner/ddpgfd-learner",
@@ -156,7 +159,7 @@ int main(int argc, char** argv) {
     return args;
   };
   std::map<bool, std::vector<double>> ratios, stack_runs, inprocess_runs, latencies;  // by security on
-  double inprocess_before = InProcessUpdatesPerSecond(kObs, kAct, kBatch, inprocess_seconds);
+  double inprocess_before = repeats > 0 ? InProcessUpdatesPerSecond(kObs, kAct, kBatch, inprocess_seconds) : 0.0;
   for (int rep = 0; rep < repeats; ++rep) {
    for (const bool on : {false, true}) {
     std::vector<std::unique_ptr<ChildProcess>> procs;
@@ -206,6 +209,7 @@ int main(int argc, char** argv) {
    }
   }
   for (const bool on : {false, true}) {
+    if (repeats == 0) break;  // --ingest-only
     const std::string prefix = on ? "secure_" : "";
     result[prefix + "stack_updates_per_s"] = Median(stack_runs[on]);
     result[prefix + "inprocess_updates_per_s"] = Median(inprocess_runs[on]);
