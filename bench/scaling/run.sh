@@ -35,6 +35,6 @@ mkdir -p "$out"
   echo "scaling: learner against width ($widths) and batch ($batches)" >&2
   "$build/bench/bench_learner" --grid $widths --grid-batches $batches --min-time 0.5 | tail -n 1 > "$out/learner.json"
   echo "scaling: stack ingest against actors ($actors)" >&2
-  tests/support/netns_run "$build/bench/bench_stack" --bin "$build" --actors $actors | tail -n 1 > "$out/stack.json"
+  tests/support/netns_run "$build/bench/bench_stack" --bin "$build" --ingest-only --actors $actors | tail -n 1 > "$out/stack.json"
 }
 python3 "$here/plot.py" "$out"
