@@ -1,5 +1,6 @@
 #include "sim/insertion_demonstrator.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -12,7 +13,10 @@ namespace {
 
 using Vec3 = std::array<double, 3>;
 
-Vec3 SitePos(const mjData* d, int site) { return {d->site_xpos[3 * site], d->site_xpos[3 * site + 1], d->site_xpos[3 * site + 2]}; }
+Vec3 SitePos(const mjData* d, int site) {
+  const mjtNum* p = d->site_xpos + 3 * static_cast<ptrdiff_t>(site);
+  return {p[0], p[1], p[2]};
+}
 Vec3 Add(const Vec3& a, const Vec3& b, double s = 1.0) { return {a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]}; }
 Vec3 Lerp(const Vec3& a, const Vec3& b, double u) { return {a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]), a[2] + u * (b[2] - a[2])}; }
 Vec3 Unit(const Vec3& v) {
@@ -70,26 +74,58 @@ std::vector<ArmQ> InsertionDemonstrator::Plan(const std::vector<float>& obs) {
     align[i] = Add(SitePos(d, openings_[i]), axis, 0.003);
     insert[i] = Add(SitePos(d, goals_[i]), axis, -0.003);
   }
-  const double speed = 0.8 + 0.4 * unit(rng_);  // > 1 is slower
-  const double wobble = 0.0015 * unit(rng_);     // m
-  const bool overshoot = unit(rng_) < 0.25;
+  const InsertionTaskSpec::DemoStyle& style = spec_.demo;
+  // Drawn in this order whatever the style, so a task's demonstrations stay
+  // the same when another task's style changes.
+  const double speed = style.speed_min + (style.speed_max - style.speed_min) * unit(rng_);  // > 1 is slower
+  const double wobble = style.wobble_max * unit(rng_);  // m
+  const bool overshoot = unit(rng_) < style.overshoot_probability;
   struct Segment {
     std::vector<Vec3> from, to;
     int steps;
     double wobble;
   };
   std::vector<Segment> segments;
+  auto steps_of = [&](double nominal) { return std::max(1, static_cast<int>(std::lround(nominal * speed))); };
+  // A straight move cut into `stops` + 1 parts with a one-step stop between.
+  auto move = [&](const std::vector<Vec3>& from, const std::vector<Vec3>& to, int steps, double wob, int stops) {
+    std::vector<Vec3> a = from;
+    int done = 0;
+    for (int part = 1; part <= stops + 1; ++part) {
+      const double u = static_cast<double>(part) / (stops + 1);
+      std::vector<Vec3> b = to;  // the end exactly, not a rounded lerp to it
+      if (part <= stops) {
+        for (size_t i = 0; i < n; ++i) b[i] = Lerp(from[i], to[i], u);
+      }
+      const int until = static_cast<int>(std::lround(steps * u));
+      segments.push_back({a, b, std::max(1, until - done), wob});
+      if (part <= stops) segments.push_back({b, b, 1, 0.0});
+      done = until;
+      a = b;
+    }
+  };
   if (overshoot) {
     std::vector<Vec3> past(n);
     for (size_t i = 0; i < n; ++i) past[i] = Add(approach[i], side, 0.015);
-    segments.push_back({start, past, static_cast<int>(std::lround(9 * speed)), wobble});
-    segments.push_back({past, approach, static_cast<int>(std::lround(3 * speed)), wobble});
+    move(start, past, steps_of(9), wobble, style.hesitations);
+    move(past, approach, steps_of(3), wobble, 0);
   } else {
-    segments.push_back({start, approach, static_cast<int>(std::lround(10 * speed)), wobble});
+    move(start, approach, steps_of(10), wobble, style.hesitations);
   }
-  segments.push_back({approach, align, static_cast<int>(std::lround(5 * speed)), 0.2 * wobble});
+  if (style.miss_max > 0.0) {
+    // Arrive above the opening off its axis, see it, correct.
+    const double miss = style.miss_min + (style.miss_max - style.miss_min) * unit(rng_);
+    const double miss_angle = 2.0 * M_PI * unit(rng_);
+    const Vec3 across = Unit({std::cos(miss_angle), std::sin(miss_angle), 0.0});
+    std::vector<Vec3> off(n);
+    for (size_t i = 0; i < n; ++i) off[i] = Add(align[i], across, miss);
+    move(approach, off, steps_of(5), 0.2 * wobble, 0);
+    move(off, align, 2, 0.0, 0);
+  } else {
+    move(approach, align, steps_of(5), 0.2 * wobble, 0);
+  }
   segments.push_back({align, align, 1, 0.0});  // a pause at the opening, as a person makes
-  segments.push_back({align, insert, static_cast<int>(std::lround(8 * speed)), 0.0});
+  move(align, insert, steps_of(8), 0.0, 0);
 
   std::vector<ArmQ> plan{q};
   const ArmQ& rest = spec_.home_q;

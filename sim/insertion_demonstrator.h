@@ -14,10 +14,12 @@ namespace ddpgfd::sim {
 // inverse kinematics on its own copy of the model, a joint trajectory that
 // moves the plug's tip sites along straight lines through three phases:
 // approach (above the opening), align (at the opening), insert (to the goal,
-// pressing slightly past it). Human-like imperfection, drawn per episode:
-// speed varies (+-20%), the path wobbles (a small lateral sine that fades at
-// the opening), and one episode in four first overshoots the approach point
-// and corrects. The trajectory becomes actions through TrajectoryFollower,
+// pressing slightly past it). Human-like imperfection, drawn per episode
+// within the task's DemoStyle: speed varies (by default +-20%), the path
+// wobbles (a small lateral sine that fades at the opening), one episode in
+// four first overshoots the approach point and corrects; a poor style (drive)
+// also stops on the way and arrives above the opening off its axis, then
+// corrects. The trajectory becomes actions through TrajectoryFollower,
 // the same P-controller a recorded robot trajectory goes through.
 class InsertionDemonstrator final : public Demonstrator {
  public:

@@ -44,6 +44,11 @@ std::map<std::string, InsertionTaskSpec> MakeTasks() {
   // matters; the bay turns by up to +-0.3 rad. Start c ~ 0.6.
   tasks["drive"] = Task("drive", 3, 0.015, 0.9);
   tasks["drive"].socket_range_yaw = 0.3;
+  // The paper's drive demonstrations were poor (its DDPGfD beat DDPG most
+  // there): slower, a stop on the way, 3-5 mm off the slot when arriving
+  // above it and a correction, more wobble. Still inside the 30-step episode.
+  tasks["drive"].demo = {.speed_min = 1.0, .speed_max = 1.12, .wobble_max = 0.003, .overshoot_probability = 0.0,
+                         .hesitations = 1, .miss_min = 0.003, .miss_max = 0.005};
   // Clip: both prong tips and the body's end. Start c ~ 0.56.
   tasks["clip"] = Task("clip", 3, 0.012, 0.85);
   // Cable: the plug at the cable's end, two sites on its axis. Start c ~ 0.3.

@@ -27,6 +27,16 @@ struct InsertionTaskSpec {
   // Arm start: the home pose plus Gaussian joint noise.
   std::array<double, 7> home_q{0, -1.18, 0, 2.18, 0, 0.57, 3.3161};
   double home_noise = 0.02;        // rad
+  // How the scripted demonstrator moves (sim/insertion_demonstrator.h), each
+  // value drawn per episode. The defaults are a fair operator; drive's are
+  // poor, as the paper's drive demonstrations were: slow, hesitant, imprecise.
+  struct DemoStyle {
+    double speed_min = 0.8, speed_max = 1.2;  // scales every segment's duration (> 1 is slower)
+    double wobble_max = 0.0015;               // m: lateral sine on the way in
+    double overshoot_probability = 0.25;      // first passes the approach point by 15 mm
+    int hesitations = 0;                      // stops of one step on the way to the socket
+    double miss_min = 0.0, miss_max = 0.0;    // m: arrives this far off the axis, then corrects
+  } demo;
 };
 
 // The paper's shaped reward from the weighted distance sums of a state

@@ -191,11 +191,11 @@ int main(int argc, char** argv) {
     replay.UpdatePriority(keys.back(), priority(rng));
   }
 
-  benchmark::RegisterBenchmark("insert", [&](benchmark::State& state) {
-    size_t i = 0;
-    for (auto _ : state) benchmark::DoNotOptimize(replay.Add(pool[i++ % pool.size()]));
-    state.counters["items_per_s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
-  })->MinTime(min_time)->UseRealTime();
+  // Sampling and priority updates first, while the priorities are the
+  // exponential ones just set: the insert benchmark overwrites slots at the
+  // maximum priority (millions of times over), which would leave a uniform
+  // tree behind. Priority updates go to random keys over all 1 M items, not a
+  // cache-hot few.
   benchmark::RegisterBenchmark("sample", [&](benchmark::State& state) {
     replay::ReplaySample sample;
     std::mt19937_64 sample_rng(5);
@@ -203,17 +203,16 @@ int main(int argc, char** argv) {
     state.counters["items_per_s"] = benchmark::Counter(batch, benchmark::Counter::kIsIterationInvariantRate);
   })->MinTime(min_time)->UseRealTime();
   benchmark::RegisterBenchmark("priority_update", [&](benchmark::State& state) {
-    // Keys as a sampler would return them: random slots of the current generation.
-    replay::ReplaySample sample;
-    std::mt19937_64 sample_rng(6);
-    replay.Sample(batch, 1.0, sample_rng, sample);
-    std::vector<double> values(sample.keys.size());
-    for (double& v : values) v = priority(sample_rng);
-    size_t i = 0;
+    FastRandom fast{0x2545f4914f6cdd1dull};
     for (auto _ : state) {
-      benchmark::DoNotOptimize(replay.UpdatePriority(sample.keys[i % sample.keys.size()], values[i % values.size()]));
-      ++i;
+      benchmark::DoNotOptimize(replay.UpdatePriority(keys[static_cast<size_t>(fast.Below(capacity))],
+                                                     0.5 + static_cast<double>(fast.Next() >> 11) * 0x1.0p-53));
     }
+    state.counters["items_per_s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
+  })->MinTime(min_time)->UseRealTime();
+  benchmark::RegisterBenchmark("insert", [&](benchmark::State& state) {
+    size_t i = 0;
+    for (auto _ : state) benchmark::DoNotOptimize(replay.Add(pool[i++ % pool.size()]));
     state.counters["items_per_s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
   })->MinTime(min_time)->UseRealTime();
 

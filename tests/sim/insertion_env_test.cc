@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <utility>
 
 #include "sim/insertion_demonstrator.h"
 
@@ -271,6 +273,94 @@ TEST_P(InsertionTaskTest, PlugCannotBeForcedThroughTheSocket) {
     }
   }
   EXPECT_GE(pressed, 5);
+}
+
+// What a demonstration looked like, measured on the plug's first tip site.
+struct DemoManner {
+  bool success = false;
+  int steps = 0;
+  int stops = 0;              // steps moving < 3 mm while > 2 cm above the opening
+  double arrival_off = 0.0;   // m from the opening's axis when first within 1 cm above it
+};
+
+DemoManner MeasureDemo(InsertionEnv& env, InsertionDemonstrator& demo, uint64_t seed) {
+  DemoManner r;
+  std::vector<float> obs = env.Reset(seed);
+  demo.Reset(seed);
+  const auto goal = Site(env, "goal0"), opening = Site(env, "opening0");
+  std::array<double, 3> axis{};
+  double norm = 0;
+  for (size_t k = 0; k < 3; ++k) norm += (opening[k] - goal[k]) * (opening[k] - goal[k]);
+  for (size_t k = 0; k < 3; ++k) axis[k] = (opening[k] - goal[k]) / std::sqrt(norm);
+  auto height_and_off = [&](const std::array<double, 3>& p) {
+    double h = 0;
+    for (size_t k = 0; k < 3; ++k) h += (p[k] - opening[k]) * axis[k];
+    double off = 0;
+    for (size_t k = 0; k < 3; ++k) off += std::pow(p[k] - opening[k] - h * axis[k], 2);
+    return std::pair{h, std::sqrt(off)};
+  };
+  bool arrived = false;
+  auto tip = Site(env, "tip0");
+  for (int t = 0; t < env.max_steps(); ++t) {
+    const StepResult s = env.Step(demo.Act(obs));
+    obs = s.obs;
+    ++r.steps;
+    const auto now = Site(env, "tip0");
+    double moved = 0;
+    for (size_t k = 0; k < 3; ++k) moved += (now[k] - tip[k]) * (now[k] - tip[k]);
+    const auto [h, off] = height_and_off(now);
+    if (h > 0.02 && std::sqrt(moved) < 0.003) ++r.stops;
+    if (!arrived && h < 0.01) {
+      arrived = true;
+      r.arrival_off = off;
+    }
+    tip = now;
+    if (s.terminated || s.truncated) {
+      r.success = s.success;
+      break;
+    }
+  }
+  return r;
+}
+
+TEST(DemoStyleTest, DriveDemonstrationsAreSlowHesitantAndImpreciseYetSucceed) {
+  // The paper's drive demonstrations were poor. Drive's style against the
+  // default (fair) style on the same task and seeds: by design +1 stop and +2
+  // correcting steps and ~6% slower (>= 3 steps longer), 3-5 mm off the axis
+  // on arrival (fair: aims at the axis, wobble there <= 0.3 mm), and still
+  // inside the 30-step episode.
+  InsertionTaskSpec poor = GetInsertionTask("drive");
+  InsertionTaskSpec fair = poor;
+  fair.demo = InsertionTaskSpec::DemoStyle{};
+  ASSERT_GT(poor.demo.hesitations, 0);
+  InsertionEnv env(poor);
+  InsertionDemonstrator poor_demo(poor), fair_demo(fair);
+  struct Totals {
+    int successes = 0, episodes = 0;
+    double steps = 0, stops = 0, off = 0;
+  } p, f;
+  for (uint64_t seed = 2000; seed < 2060; ++seed) {
+    for (auto [demo, tot] : {std::pair{&poor_demo, &p}, std::pair{&fair_demo, &f}}) {
+      const DemoManner m = MeasureDemo(env, *demo, seed);
+      ++tot->episodes;
+      tot->stops += m.stops;
+      tot->off += m.arrival_off;
+      if (m.success) {
+        ++tot->successes;
+        tot->steps += m.steps;
+      }
+    }
+  }
+  const double n = p.episodes;
+  std::printf("poor: %d/%d, %.2f steps, %.2f stops, %.2f mm off; fair: %d/%d, %.2f steps, %.2f stops, %.2f mm off\n",
+              p.successes, p.episodes, p.steps / p.successes, p.stops / n, 1e3 * p.off / n, f.successes, f.episodes,
+              f.steps / f.successes, f.stops / n, 1e3 * f.off / n);
+  EXPECT_GE(p.successes, 0.9 * n);  // poor, still demonstrations
+  EXPECT_GE(f.successes, 0.95 * n);
+  EXPECT_GE(p.steps / p.successes, f.steps / f.successes + 3.0);
+  EXPECT_GE(p.stops / n, f.stops / n + 0.8);
+  EXPECT_GT(p.off / n, 0.0025);
+  EXPECT_LT(f.off / n, 0.0015);
 }
 
 INSTANTIATE_TEST_SUITE_P(Tasks, InsertionTaskTest, ::testing::Values("peg", "drive", "clip", "cable"));
