@@ -55,7 +55,7 @@ void RegisterLearnerServiceConfig(ConfigRegistry& r, LearnerServiceConfig& c) {
   r.Add("request_timeout_s", &c.request_timeout_s, "resend in-flight sample requests after this long without an answer");
   r.Add("stats_every_s", &c.stats_every_s, "seconds between LEARNER_STATS messages");
   r.Add("threads", &c.threads,
-        "threads for the network products: up to this many, the fastest count measured (every 10 s); 1: one");
+        "threads for the network products: up to this many, the fastest count, measured again every 10-80 s; 1: one");
 }
 
 LearnerService::LearnerService(bus::Bus& bus, LearnerServiceConfig config, const DdpgfdConfig& learner_config,

@@ -16,9 +16,20 @@ namespace ddpgfd::nn {
 // So the learner measures: it times each unit of work (an update), tries each
 // candidate count (1, 2, 4, ..., N) for a short window (the first unit after
 // a switch is not counted: it starts the thread pool), keeps the one with the
-// smallest median time per unit, and tries again after `run_seconds`, since a
-// neighbour may have started or stopped. A probe of a slow count costs at most
-// `probe_seconds` each time.
+// smallest median time per unit, and tries again later, since a neighbour
+// may have started or stopped. Cheap by construction, since each probe is
+// time not spent at the best count:
+// - a candidate is given up after three timed units (one may be a stall)
+//   when their median is over
+//   `give_up_factor` times the best one's so far, and never costs more than
+//   `probe_seconds` (two threads beside a CPU hog were 7x slower: a full probe
+//   of them cost ~15% of a 2 s window);
+// - while running, the chosen count's units are watched in windows of
+//   `probe_units`: a median over `slow_factor` times the probe's starts a new
+//   probe at once (the neighbour arrived);
+// - the wait between probes starts at `run_seconds` and doubles, up to
+//   `max_run_seconds`, each time a probe confirms the same count (what a
+//   watch cannot see is a neighbour leaving, so the wait stays bounded).
 //
 // Numbers: with more than one thread Eigen blocks the products differently,
 // so a run with N > 1 is not bit-reproducible (N = 1, the default, is).
@@ -31,7 +42,10 @@ class ComputeThreadTuner {
   struct Options {
     int probe_units = 20;        // units timed per candidate (after the warm-up unit)
     double probe_seconds = 0.25; // or fewer, once a candidate has taken this long
-    double run_seconds = 10.0;   // between probes
+    double run_seconds = 10.0;   // between probes, at first and after a change
+    double max_run_seconds = 80.0;  // between probes that keep confirming the same count
+    double give_up_factor = 2.0;    // a candidate this much slower than the best is dropped early
+    double slow_factor = 1.5;       // the chosen count this much slower than probed: probe again
   };
 
   explicit ComputeThreadTuner(int max_threads) : ComputeThreadTuner(max_threads, Options{}) {}
@@ -59,6 +73,7 @@ class ComputeThreadTuner {
 
   const std::vector<int>& candidates() const { return candidates_; }
   int64_t probes() const { return probes_; }  // completed probe rounds
+  double wait_seconds() const { return wait_s_; }  // before the next probe, as of the last one
 
  private:
   void Apply();
@@ -71,8 +86,11 @@ class ComputeThreadTuner {
   bool probing_ = false;
   size_t probe_index_ = 0;       // candidate being timed
   bool warm_up_ = true;          // the next unit is the first at this count
-  std::vector<double> samples_;  // of the candidate being timed
+  std::vector<double> samples_;  // of the candidate being timed, or (running) of the watch window
   std::vector<double> medians_;  // per candidate, this round
+  double chosen_median_ = 0.0;   // the running count's, from its probe
+  int last_chosen_ = 0;
+  double wait_s_ = 0.0;
   double run_until_s_ = 0.0;
   bool started_ = false;
   int64_t probes_ = 0;

@@ -210,27 +210,44 @@ double TorchUpdatesPerSecond(const std::string& python, const std::string& scrip
   }
 }
 
+// A learner as a run holds it: the same learner (and, tuned, the same tuner)
+// across the loops that measure it.
+struct Trainee {
+  Trainee(const Shape& shape, int max_threads) : tuner(max_threads), learner(LearnerConfig(shape)), batch(RandomBatch(shape, 7)) {
+    learner.Update(batch, &priorities);  // sizes the buffers
+  }
+  nn::ComputeThreadTuner tuner;
+  learner::DdpgfdLearner learner;
+  core::TransitionBatch batch;
+  std::vector<double> priorities;
+};
+
 // Updates/s over `seconds` of a plain loop: at a fixed thread count, or
 // through the tuner (nn/compute_thread_tuner.h) allowed up to `threads`, as
 // `--threads` runs the learner. A plain loop, not google-benchmark: the tuner
 // must see consecutive units.
-double LoopUpdatesPerSecond(const Shape& shape, int threads, bool tuned, double seconds) {
-  nn::SetComputeThreads(tuned ? 1 : threads);
-  nn::ComputeThreadTuner tuner(tuned ? threads : 1);
-  learner::DdpgfdLearner learner(LearnerConfig(shape));
-  const auto batch = RandomBatch(shape, 7);
-  std::vector<double> priorities;
-  learner.Update(batch, &priorities);  // sizes the buffers
+double LoopUpdatesPerSecond(Trainee& t, int threads, bool tuned, double seconds) {
+  nn::SetComputeThreads(tuned ? t.tuner.threads() : threads);  // another loop may have changed it
   const auto start = std::chrono::steady_clock::now();
   int64_t updates = 0;
   double elapsed = 0.0;
   while (elapsed < seconds || updates < 3) {
-    tuner.Run([&] { learner.Update(batch, &priorities); });
+    if (tuned) {
+      t.tuner.Run([&] { t.learner.Update(t.batch, &t.priorities); });
+    } else {
+      t.learner.Update(t.batch, &t.priorities);
+    }
     ++updates;
     elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   nn::SetComputeThreads(1);
   return static_cast<double>(updates) / elapsed;
+}
+
+double LoopUpdatesPerSecond(const Shape& shape, int threads, bool tuned, double seconds) {
+  nn::SetComputeThreads(1);
+  Trainee t(shape, tuned ? threads : 1);
+  return LoopUpdatesPerSecond(t, threads, tuned, seconds);
 }
 
 // A CPU hog in a child process (the "busy second core" of the issue) while alive.
@@ -268,11 +285,15 @@ nlohmann::json ThreadChoice(const Shape& shape, const Shape& training, int threa
   for (const bool hog : {false, true}) {
     std::unique_ptr<CpuHog> busy = hog ? std::make_unique<CpuHog>() : nullptr;
     for (const auto& [name, s] : {std::pair{"update", shape}, std::pair{"training_config", training}}) {
+      // One learner per way of running it, kept across the rounds, as a
+      // learner service holds it: the tuner's first probe is paid once (the
+      // later ones at its own pace), not in every loop.
       std::vector<double> ones, fixeds, tuneds;
+      Trainee at_one(s, 1), at_fixed(s, 1), by_tuner(s, threads);
       for (int r = 0; r < rounds; ++r) {
-        ones.push_back(LoopUpdatesPerSecond(s, 1, false, seconds));
-        fixeds.push_back(LoopUpdatesPerSecond(s, threads, false, seconds));
-        tuneds.push_back(LoopUpdatesPerSecond(s, threads, true, seconds));
+        ones.push_back(LoopUpdatesPerSecond(at_one, 1, false, seconds));
+        fixeds.push_back(LoopUpdatesPerSecond(at_fixed, threads, false, seconds));
+        tuneds.push_back(LoopUpdatesPerSecond(by_tuner, threads, true, seconds));
       }
       const double one = median(ones), fixed = median(fixeds), tuned = median(tuneds);
       nlohmann::json r{{"one_thread", one}, {"fixed_threads", fixed}, {"tuned", tuned}, {"tuned_vs_one", tuned / one},

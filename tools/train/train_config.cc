@@ -47,7 +47,7 @@ void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
   r.Add("demos", &c.demos, "N scripted demonstrations, or a demonstration log (ddpgfd demos)");
   r.Add("seed", &c.seed, "random seed");
   r.Add("threads", &c.threads,
-        "threads for the network products (Eigen/OpenMP): up to this many, the fastest count measured (every 10 s); "
+        "threads for the network products (Eigen/OpenMP): up to this many, the fastest count, measured again every 10-80 s; "
         "1: one, reproducibly");
   r.Add("out", &c.out, "output directory: curve.csv, summary.json, policy.nn, curve.png");
   r.Add("env-steps", &c.env_steps, "environment steps to train for");
