@@ -67,6 +67,16 @@ double SecondsPerCall(double min_time, Op&& op) {
 // The CPU's data caches as glibc reads them from cpuid (sysconf), for the
 // plot's marks. (On this VM L3 reads 508 MiB: what the hypervisor passes
 // through, not what one guest gets.)
+// The insertion tasks' shapes: obs 42, act 7.
+replay::ReplayConfig BenchConfig(int64_t capacity, int64_t demo_capacity) {
+  replay::ReplayConfig config;
+  config.obs_dim = 42;
+  config.act_dim = 7;
+  config.capacity = capacity;
+  config.demo_capacity = demo_capacity;
+  return config;
+}
+
 nlohmann::json CacheSizes() {
   nlohmann::json caches = nlohmann::json::object();
   const std::pair<const char*, int> levels[] = {
@@ -120,11 +130,7 @@ nlohmann::json Scaling(const std::vector<int64_t>& sizes, int batch, double min_
       row["tree_update_ns"] = tree_update * 1e9;
     }
     {
-      replay::ReplayConfig config;
-      config.obs_dim = 42;
-      config.act_dim = 7;
-      config.capacity = n;
-      config.demo_capacity = 1;
+      const replay::ReplayConfig config = BenchConfig(n, 1);
       replay::PrioritizedReplay replay(config);
       std::vector<replay::ReplayKey> keys;
       keys.reserve(static_cast<size_t>(n));
@@ -171,11 +177,7 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  replay::ReplayConfig config;
-  config.obs_dim = 42;
-  config.act_dim = 7;
-  config.capacity = capacity;
-  config.demo_capacity = 1000;
+  const replay::ReplayConfig config = BenchConfig(capacity, 1000);
   replay::PrioritizedReplay replay(config);
   std::mt19937_64 rng(3);
   // A pool of distinct transitions, inserted round-robin.
