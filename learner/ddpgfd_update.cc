@@ -9,11 +9,15 @@
 namespace ddpgfd::learner {
 
 void DdpgfdConfig::Validate() const {
+  if (obs_dim <= 0) throw StartupError("learner.obs_dim: must be > 0");
+  if (act_dim <= 0) throw StartupError("learner.act_dim: must be > 0");
+  ValidateHyperparameters();
+}
+
+void DdpgfdConfig::ValidateHyperparameters() const {
   auto positive = [](float v, const char* key) {
     if (!(v > 0.0f)) throw StartupError(std::string(key) + ": must be > 0");
   };
-  if (obs_dim <= 0) throw StartupError("learner.obs_dim: must be > 0");
-  if (act_dim <= 0) throw StartupError("learner.act_dim: must be > 0");
   positive(actor_lr, "learner.actor_lr");
   positive(critic_lr, "learner.critic_lr");
   if (!(gamma > 0.0f && gamma <= 1.0f)) throw StartupError("learner.gamma: must be in (0, 1]");

@@ -38,6 +38,10 @@ struct DdpgfdConfig {
   uint64_t seed = 1;
 
   void Validate() const;  // throws StartupError naming the field
+  // Everything but the sizes, which a trainer learns from the task only
+  // after it has started: a trainer checks these before it records or
+  // starts anything.
+  void ValidateHyperparameters() const;
 };
 
 // Named metrics of one update.

@@ -46,6 +46,9 @@ Files in DIR:
   curves_mean.csv   task, method, demos, env_step, seeds, band, success mean/lo/hi, shaped
                     mean/lo/hi (what the figures draw)
   summary.csv       one row per run done
+  claims.md         the paper's claims against these numbers (bench/paper/claims.py: the
+                    thresholds that read each claim, a verdict per task and overall), also the
+                    JSON line's "claims"
 Figures need gnuplot (scripts/setup installs gnuplot-nox), as bench/peg_learning does; without it
 they are skipped with a warning and "figures" lists what was written.
 """
@@ -59,10 +62,11 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import claims  # noqa: E402
 import demolog  # noqa: E402
 from gnuplot import Figures, gp_quote  # noqa: E402
 
-TASKS = ["peg", "drive", "clip", "cable"]
+TASKS = claims.TASKS
 METHODS = ["ddpgfd_sparse", "ddpgfd_shaped", "ddpg_sparse", "ddpg_shaped", "bc"]
 CURVE_METHODS = [m for m in METHODS if m != "bc"]
 DEMOS = 100
@@ -139,6 +143,7 @@ def scan(out):
                 "final_shaped": summary.get("final_eval_mean_shaped"),
                 "steps_per_success": summary.get("steps_per_success") if success > 0 else None,
                 "steps_to_90": steps_to(curve) if m["method"] != "bc" else None,
+                "env_steps": summary.get("env_steps"),
             }
     return groups
 
@@ -181,7 +186,7 @@ def method_block(group, method, demo_steps):
     if method != "bc":
         reached = [r["steps_to_90"] for r in runs.values() if r["steps_to_90"] is not None]
         block.update({"steps_to_90": per_seed(runs, "steps_to_90"), "steps_to_90_mean": mean(reached),
-                      "reached_90": len(reached)})
+                      "reached_90": len(reached), "env_steps": per_seed(runs, "env_steps")})
     sps = mean([r["steps_per_success"] for r in runs.values()])
     block.update({"steps_per_success": per_seed(runs, "steps_per_success"), "steps_per_success_mean": sps,
                   "steps_per_success_over_demos": sps / demo_steps if sps is not None and demo_steps else None,
@@ -370,6 +375,10 @@ def main(out):
             for s in sorted(g["done"]):
                 w.writerow(["" if v is None else v for v in g["done"][s]["row"]])
 
+    found = claims.evaluate(tasks_out, series)
+    with open(os.path.join(out, "claims.md"), "w") as f:
+        f.write(claims.markdown(found))
+
     fig = Figures(out, "paper")
     draw(fig, tasks_out, curves_by_task, series)
 
@@ -386,8 +395,11 @@ def main(out):
             s90 = " ".join("-" if v is None else str(v) for v in e["steps_to_90"].values()) or "-"
             print(f"{'clip':6} {'ddpgfd_sparse ' + str(e['demos']) + ' demos':24} {len(e['seeds_done']):5} "
                   f"{fmt(e['final_success_mean']):>13} {s90:>24}", file=sys.stderr)
+    for c in found:
+        print(f"claim: {c['claim']}: {c['status']} ("
+              + ", ".join(f"{task} {t['verdict']}" for task, t in c["tasks"].items()) + ")", file=sys.stderr)
     print(json.dumps({"benchmark": "paper", "runs_done": done, "runs_incomplete": incomplete, "tasks": tasks_out,
-                      "demo_count": series, "figures": fig.written}))
+                      "demo_count": series, "claims": found, "figures": fig.written}))
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ from pathlib import Path
 SOURCE = Path(__file__).resolve().parents[2]
 PAPER = SOURCE / "bench" / "paper"
 sys.path.insert(0, str(PAPER))
+import claims  # noqa: E402
 import demolog  # noqa: E402
 
 FAILURES = []
@@ -227,6 +228,94 @@ def test_aggregate(tmp):
     empty.mkdir()
     j = aggregate(empty)
     check(j.get("tasks") == {} and j.get("demo_count") is None and j.get("runs_done") == 0, f"empty dir: {j}")
+    check({c["id"]: c["status"] for c in j["claims"]} == {c: "not measured" for c in CLAIM_IDS},
+          f"no runs, no claim measured: {j['claims']}")
+
+
+CLAIM_IDS = ["ddpgfd_sparse_solves", "ddpg_sparse_fails", "sparse_matches_shaped", "ddpgfd_beats_ddpg",
+             "faster_than_demos", "bc_poor", "one_demo_suffices"]
+
+
+def block(finals, steps_to_90=None, run_steps=100000, over_demos=None, demo_steps=25.0):
+    """A method block as aggregate.py makes it, for seeds 1..len(finals)."""
+    seeds = [str(i) for i in range(1, len(finals) + 1)]
+    b = {"seeds_done": list(range(1, len(finals) + 1)), "final_success": dict(zip(seeds, finals)),
+         "final_success_mean": sum(finals) / len(finals) if finals else None,
+         "steps_to_90": dict(zip(seeds, steps_to_90 or [None] * len(finals))),
+         "env_steps": {s: run_steps for s in seeds}, "steps_per_success_over_demos": over_demos,
+         "steps_per_success_mean": over_demos * demo_steps if over_demos is not None else None}
+    return b
+
+
+def test_claims(tmp):
+    """claims.evaluate on hand-made blocks; every verdict below worked out from claims.py's
+    thresholds by hand."""
+    def task(**changes):
+        m = {"ddpgfd_sparse": block([1.0, 0.96, 0.95], over_demos=0.4),  # 0.95 counts as solved
+             "ddpg_sparse": block([0.0, 0.05, 0.1]),                     # mean 0.05 <= 0.10: fails
+             # shaped mean .967 vs sparse .97: within 0.10. To 90%: (10 k + 20 k + a whole
+             # 100 k run) / 3 = 43.3 k <= 0.8 x DDPG's (60 + 80 + 100) / 3 = 80 k: beats DDPG.
+             "ddpgfd_shaped": block([1.0, 1.0, 0.9], [10000, 20000, None]),
+             "ddpg_shaped": block([0.9, 1.0, 0.95], [60000, 80000, None]),
+             "bc": block([0.5, 0.6, 0.7])}                                # .6 <= .97 - .30: poor
+        m.update(changes)
+        return {"demos": None, "methods": m}
+    tasks_out = {
+        "peg": task(),
+        # drive: a seed at 0.94 is not solved; shaped .5 is not sparse's .96 and loses to DDPG's .95.
+        "drive": task(ddpgfd_sparse=block([1.0, 0.94, 0.95], over_demos=0.4),
+                      ddpgfd_shaped=block([0.5, 0.5, 0.5], [None] * 3)),
+        # clip: finals within 0.10, 50 k to 90% > 0.8 x 55 k = 44 k: not beaten.
+        "clip": task(ddpgfd_shaped=block([1.0, 1.0, 1.0], [50000] * 3), ddpg_shaped=block([1.0, 1.0, 1.0], [55000] * 3)),
+        # cable: DDPG shaped .5: DDPGfD's .967 is more than 0.10 above; BC has 2 seeds of 3.
+        "cable": task(ddpg_shaped=block([0.5, 0.5, 0.5]), bc=block([0.5, 0.6])),
+    }
+    for t in tasks_out.values():  # 0.6x the demonstrations' steps: 1.7x faster, not 2x
+        t["methods"]["ddpgfd_sparse"]["steps_per_success_over_demos"] = 0.6
+    series = {"series": [{"demos": 1, "seeds_done": [1, 2, 3], "final_success_mean": 0.95}]}
+    got = {c["id"]: c for c in claims.evaluate(tasks_out, series)}
+    check(list(got) == CLAIM_IDS, f"claims {list(got)}")
+
+    def verdicts(cid):
+        return {t: v["verdict"] for t, v in got[cid]["tasks"].items()}
+    want = {
+        "ddpgfd_sparse_solves": ("partly", {"peg": "yes", "drive": "no", "clip": "yes", "cable": "yes"}),
+        "ddpg_sparse_fails": ("reproduced", {t: "yes" for t in claims.TASKS}),
+        "sparse_matches_shaped": ("partly", {"peg": "yes", "drive": "no", "clip": "yes", "cable": "yes"}),
+        "ddpgfd_beats_ddpg": ("partly", {"peg": "yes", "drive": "no", "clip": "no", "cable": "yes"}),
+        "faster_than_demos": ("not reproduced", {t: "no" for t in claims.TASKS}),
+        "bc_poor": ("incomplete", {"peg": "yes", "drive": "yes", "clip": "yes", "cable": "pending"}),
+        "one_demo_suffices": ("reproduced", {"clip": "yes"}),
+    }
+    for cid, (status, per_task) in want.items():
+        check(got[cid]["status"] == status, f"{cid}: status {got[cid]['status']}, not {status}")
+        check(verdicts(cid) == per_task, f"{cid}: {verdicts(cid)}, not {per_task}")
+    check(got["bc_poor"]["tasks"]["cable"]["seeds"] == 2, "pending says how many seeds are done")
+    check("43,333 vs 80,000" in got["ddpgfd_beats_ddpg"]["tasks"]["peg"]["measured"],
+          f"censored steps to 90%: {got['ddpgfd_beats_ddpg']['tasks']['peg']['measured']}")
+    check("1.7x faster" in got["faster_than_demos"]["tasks"]["peg"]["measured"],
+          f"speed-up: {got['faster_than_demos']['tasks']['peg']['measured']}")
+    # Boundaries just off: 1 demonstration at 0.89 does not suffice; 2 seeds are not a verdict.
+    for seeds, mean_success, verdict in [([1, 2, 3], 0.89, "no"), ([1, 2], 1.0, "pending")]:
+        s = {"series": [{"demos": 1, "seeds_done": seeds, "final_success_mean": mean_success}]}
+        c = claims.evaluate(tasks_out, s)[-1]
+        check(c["tasks"]["clip"]["verdict"] == verdict, f"1 demo, {seeds} at {mean_success}: {c}")
+
+    table = claims.markdown(claims.evaluate({"peg": task()}, None)).splitlines()
+    check(len(table) == 2 + len(CLAIM_IDS), f"markdown rows {len(table)}")
+    check(table[2].startswith("| DDPGfD with the sparse reward solves all four tasks | incomplete | yes: ")
+          and table[2].endswith("| not run | not run | not run |"), f"markdown row {table[2]}")
+
+    # aggregate.py writes the same table and puts the claims in its JSON line.
+    out = tmp / "out"
+    make_out(out)
+    j = aggregate(out)
+    c = {c["id"]: c for c in j["claims"]}
+    check(list(c) == CLAIM_IDS, f"aggregate's claims {list(c)}")
+    # clip's DDPGfD sparse: 2 seeds done (1.0, 0.94): pending, with the numbers so far.
+    check(c["ddpgfd_sparse_solves"]["tasks"]["clip"] == {"verdict": "pending", "measured": "final success 100%, 94%",
+                                                          "seeds": 2}, f"clip solves {c['ddpgfd_sparse_solves']}")
+    check((out / "claims.md").read_text() == claims.markdown(j["claims"]), "claims.md is the JSON's claims")
 
 
 def test_demolog(tmp):
@@ -342,7 +431,7 @@ def test_run_sh(tmp):
 def main():
     with tempfile.TemporaryDirectory(prefix="paper_aggregate_test.") as tmp:
         tmp = Path(tmp)
-        for test in (test_demolog, test_aggregate, test_run_sh):
+        for test in (test_demolog, test_aggregate, test_claims, test_run_sh):
             (tmp / test.__name__).mkdir()
             test(tmp / test.__name__)
     if FAILURES:

@@ -31,8 +31,13 @@ expect_exit2 "learner, zero-width layer" "hidden" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --hidden 64 0
 expect_exit2 "learner, an unknown kernels level" "learner.kernels: 'avx9000' is not one of auto | x86-64" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --learner.kernels avx9000
-expect_exit2 "train, an unknown kernels level" "learner.kernels" \
-  "$build/tools/ddpgfd" train --task slot --learner.kernels sse9 --out "$tmp/run-kernels"
+# The trainers check the learner's settings before they record demonstrations or
+# start a process: the distributed one once recorded 100 and ran without the flag.
+for mode in "" --distributed; do
+  expect_exit2 "train $mode, an unknown kernels level" "learner.kernels: 'sse9' is not one of" \
+    "$build/tools/ddpgfd" train $mode --task peg --demos 100 --learner.kernels sse9 --out "$tmp/run-kernels"
+  [[ ! -e "$tmp/run-kernels" ]] || { echo "FAIL: train $mode wrote $tmp/run-kernels before refusing" >&2; exit 1; }
+done
 expect_exit2 "replay, bad n_step" "n_step" "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --n_step 0
 expect_exit2 "replay, unknown reward" "sparse | shaped" \
   "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward dense

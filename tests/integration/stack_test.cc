@@ -131,7 +131,9 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
   const fs::path out = fs::temp_directory_path() / ("ddpgfd-launch-" + std::to_string(getpid()));
   fs::remove_all(out);
   ChildProcess train({kBin + "/tools/ddpgfd", "train", "--distributed", "--task", "slot", "--actors", "2",
-                      "--env-steps", "3000", "--eval-every", "500", "--log-level", "warn", "--out", out.string()});
+                      "--env-steps", "3000", "--eval-every", "500", "--log-level", "warn", "--out", out.string(),
+                      // reaches the learner (it once did not); the baseline level runs on every x86-64
+                      "--learner.kernels", "x86-64"});
   // Meanwhile, a stranger on the training bus claims the run is done (issue
   // 13: bit-flipped ACTOR_STATS once ended a run after 515 env steps and put
   // 4.1e18 into summary.json): the length and the summary come from the
@@ -212,6 +214,9 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
     EXPECT_NE(text.find("bus.dds_domain_id = " + std::to_string(domain)), std::string::npos) << log;
     EXPECT_NE(text.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << log;
     EXPECT_NE(text.find("bus.dds_role = \"" + role + "\""), std::string::npos) << log;
+    if (role == "learner") {
+      EXPECT_NE(text.find("learner.kernels = \"x86-64\""), std::string::npos) << text;
+    }
     const auto at = text.find("bus.dds_security = \"");
     ASSERT_NE(at, std::string::npos) << log;
     credentials = text.substr(at + 20, text.find('"', at + 20) - at - 20);

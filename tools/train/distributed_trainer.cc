@@ -273,7 +273,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                         "--learner.target_period", std::to_string(c.learner.target_period),
                                         "--learner.tau", Str(c.learner.tau),
                                         "--learner.critic_layer_norm", c.learner.critic_layer_norm ? "true" : "false",
-                                        "--hidden"};
+                                        "--learner.kernels", c.learner.kernels, "--hidden"};
   for (int32_t width : c.hidden) learner_args.push_back(std::to_string(width));
   auto actor_args = [&](int id, bool eval) {
     // One base seed: each actor derives its own streams from it and its id.

@@ -31,6 +31,7 @@ void TrainConfig::Validate() const {
   if (eval_every < 1) throw StartupError("--eval-every: must be >= 1");
   if (eval_episodes < 1) throw StartupError("--eval-episodes: must be >= 1");
   if (final_eval_episodes < 1) throw StartupError("--final-eval-episodes: must be >= 1");
+  learner.ValidateHyperparameters();
 }
 
 int TrainConfig::DemoCount() const {
