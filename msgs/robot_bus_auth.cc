@@ -123,6 +123,7 @@ const Key* KeyRing::Find(const std::string& role) const {
 
 ReplayGuard::Verdict ReplayGuard::Check(int32_t source_id, int64_t session_id, int64_t seq, int64_t utime,
                                         int64_t now_utime) {
+  last_skipped_ = 0;
   if (utime < now_utime - max_skew_us_ || utime > now_utime + max_skew_us_) return Verdict::kClockSkew;
   Source* source = nullptr;
   for (auto& s : sources_) {
@@ -146,6 +147,7 @@ ReplayGuard::Verdict ReplayGuard::Check(int32_t source_id, int64_t session_id, i
     return Verdict::kAccepted;
   }
   if (seq <= source->seq) return Verdict::kReplayed;
+  last_skipped_ = seq - source->seq - 1;
   source->seq = seq;
   source->utime = utime;
   return Verdict::kAccepted;

@@ -68,6 +68,9 @@ class ReplayGuard {
 
   explicit ReplayGuard(int64_t max_skew_us = 100'000) : max_skew_us_(max_skew_us) {}
   Verdict Check(int32_t source_id, int64_t session_id, int64_t seq, int64_t utime, int64_t now_utime);
+  // Seq numbers the last accepted message skipped in its source's session
+  // (0 for a session's first): messages sent that were never accepted.
+  int64_t last_skipped() const { return last_skipped_; }
 
  private:
   struct Source {
@@ -77,6 +80,7 @@ class ReplayGuard {
   };
   static constexpr size_t kMaxSources = 16;
   int64_t max_skew_us_;
+  int64_t last_skipped_ = 0;
   std::array<Source, kMaxSources> sources_{};
 };
 

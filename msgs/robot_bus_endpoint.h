@@ -59,6 +59,7 @@ struct RobotBusCounters {
   std::atomic<int64_t> clock_skew{0};   // utime more than max_skew from ours
   std::atomic<int64_t> nan{0};          // a non-finite value
   std::atomic<int64_t> too_many_sources{0};
+  std::atomic<int64_t> skipped{0};      // seq numbers skipped between accepted messages of a session
 };
 
 template <typename T>
@@ -89,6 +90,7 @@ class SignedReceiver {
       case ReplayGuard::Verdict::kTooManySources: return drop(counters_->too_many_sources);
     }
     counters_->accepted.fetch_add(1, std::memory_order_relaxed);
+    counters_->skipped.fetch_add(guard_.last_skipped(), std::memory_order_relaxed);
     return true;
   }
 

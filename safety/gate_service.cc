@@ -170,7 +170,9 @@ ddpgfd_msgs::safety_status_t GateService::MakeStatus(const LoopOutput& o, int64_
   s.loop_minor_faults = o.minor_faults;
   s.states_accepted = states_taken_.load(std::memory_order_relaxed);
   s.state_gaps = o.counters.state_gaps;
+  s.states_missed = state_counters_.skipped.load(std::memory_order_relaxed);
   s.commands_accepted = commands_taken_.load(std::memory_order_relaxed);  // authentic and for this session
+  s.commands_missed = command_counters_.skipped.load(std::memory_order_relaxed);
   auto sum = [&](std::atomic<int64_t> msgs::RobotBusCounters::*field) {
     return (state_counters_.*field).load(std::memory_order_relaxed) +
            (command_counters_.*field).load(std::memory_order_relaxed) +

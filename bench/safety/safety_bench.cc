@@ -180,6 +180,7 @@ int main(int argc, char** argv) {
       {"allocations", s.loop_allocations},
       {"minor_faults", s.loop_minor_faults},
       {"state_gaps", s.state_gaps},
+      {"states_missed", s.states_missed},
       {"gate_state", s.state},
       {"fault_code", s.fault_code},
       {"ticks_in_window", ticks - first.ticks},

@@ -499,6 +499,10 @@ TEST_F(SafetyTwin, EarlyAndHostileCommandsAreDroppedAndCounted) {
   EXPECT_NE(s.state, +safety_status_t::STATE_FAULT);
   EXPECT_GT(s.ticks, before.ticks + 250);
   EXPECT_EQ(s.commands_accepted - before.commands_accepted, 1);
+  // Actor 2's session skipped 3 seq numbers between commands the gate took:
+  // the tampered one before `good` and the skewed and NaN ones before
+  // `other_gate` (worked out from the order above).
+  EXPECT_EQ(s.commands_missed - before.commands_missed, 3);
   for (const auto& st : StatesSince(NowUtime() - 200 * kMs)) EXPECT_LT(MaxSpeed(st.qd), 0.01);
   EXPECT_FALSE(processes_.at("safety")->Wait(0).has_value());  // still running
 }

@@ -95,5 +95,28 @@ TEST(RobotBusAuth, ReplayGuardAcceptsOnlyFreshNewerMessages) {
   EXPECT_EQ(guard.Check(99, 1, 0, now, now), V::kTooManySources);
 }
 
+TEST(RobotBusAuth, ReplayGuardCountsTheSeqNumbersAnAcceptedMessageSkipped) {
+  using V = ReplayGuard::Verdict;
+  ReplayGuard guard(100'000);
+  const int64_t now = 1'000'000'000;
+  ASSERT_EQ(guard.Check(3, 11, 4, now, now), V::kAccepted);
+  EXPECT_EQ(guard.last_skipped(), 0);  // a session's first: nothing known before it
+  ASSERT_EQ(guard.Check(3, 11, 5, now, now), V::kAccepted);
+  EXPECT_EQ(guard.last_skipped(), 0);
+  ASSERT_EQ(guard.Check(3, 11, 9, now, now), V::kAccepted);
+  EXPECT_EQ(guard.last_skipped(), 3);  // 6, 7, 8 never arrived
+  ASSERT_EQ(guard.Check(3, 11, 7, now, now), V::kReplayed);
+  EXPECT_EQ(guard.last_skipped(), 0);  // a refused one skips nothing
+  ASSERT_EQ(guard.Check(3, 11, 12, now - 200'000, now), V::kClockSkew);
+  EXPECT_EQ(guard.last_skipped(), 0);
+  ASSERT_EQ(guard.Check(3, 11, 13, now, now), V::kAccepted);
+  EXPECT_EQ(guard.last_skipped(), 3);  // 10, 11 and the skewed 12
+  ASSERT_EQ(guard.Check(3, 12, 50, now + 10, now + 10), V::kAccepted);
+  EXPECT_EQ(guard.last_skipped(), 0);  // a new session starts afresh
+  ASSERT_EQ(guard.Check(4, 1, 2, now, now), V::kAccepted);
+  ASSERT_EQ(guard.Check(3, 12, 52, now + 20, now + 20), V::kAccepted);
+  EXPECT_EQ(guard.last_skipped(), 1);  // per source: source 4's messages are not source 3's
+}
+
 }  // namespace
 }  // namespace ddpgfd::msgs
