@@ -290,8 +290,8 @@ void ActorService::SendBatch(ddpgfd_msgs::transition_batch_t batch) {
   Publish(std::move(batch));
 }
 
-void ActorService::ServiceWindow(bool wait, const std::function<void()>& while_waiting) {
-  const auto resend_ns = static_cast<int64_t>(config_.resend_after_s * 1e9);
+void ActorService::ServiceWindow(bool wait, const std::function<void()>& while_waiting, double resend_after_s) {
+  const auto resend_ns = static_cast<int64_t>((resend_after_s < 0 ? config_.resend_after_s : resend_after_s) * 1e9);
   MutexLock lock(mutex_);
   while (true) {
     if (!unacked_.empty() && MonotonicNs() - last_ack_progress_ns_ > resend_ns) {
@@ -517,12 +517,20 @@ void ActorService::Run() {
     }
     maybe_stats(false);
   }
-  // Give the replay server a moment to acknowledge the last batches -- and
-  // resend them to a replay server that restarted meanwhile (its first ack
-  // shows a new server id): a robot's data must not be lost at the stop.
+  // Give the replay server a moment to acknowledge the last batches: a
+  // robot's data must not be lost at the stop. What is unacknowledged is sent
+  // again at once and then every second, not every resend_after_s: a server
+  // that came up after the last resend hears of it only from a resend (a
+  // robot actor stopped just after a replay restart once lost two batches,
+  // its next resend due 0.1 s before the end of this wait).
+  {
+    MutexLock lock(mutex_);
+    if (!unacked_.empty()) last_ack_progress_ns_ = 0;
+  }
+  constexpr double kStopResendS = 1.0;
   const int64_t deadline = MonotonicNs() + static_cast<int64_t>(config_.resend_after_s * 1e9);
   while (true) {
-    ServiceWindow(false);
+    ServiceWindow(false, {}, kStopResendS);
     MutexLock lock(mutex_);
     if (unacked_.empty() || MonotonicNs() >= deadline) break;
     lock.WaitFor(wake_, std::chrono::milliseconds(50));

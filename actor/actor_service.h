@@ -118,8 +118,10 @@ class ActorService {
   // Waits while max_unacked batches are out (sim actors); resends stale ones.
   // `while_waiting` runs about every 100 ms while it waits (the actor's
   // telemetry: an actor held by the replay server's rate limiter is waiting,
-  // not silent).
-  void ServiceWindow(bool wait, const std::function<void()>& while_waiting = {}) EXCLUDES(mutex_);
+  // not silent). Stale: no ack progress for `resend_after_s` (negative: the
+  // config's).
+  void ServiceWindow(bool wait, const std::function<void()>& while_waiting = {}, double resend_after_s = -1)
+      EXCLUDES(mutex_);
   void PublishStats(double steps_per_s, bool waiting) EXCLUDES(mutex_);
 
   bus::Bus& bus_;

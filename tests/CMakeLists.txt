@@ -42,6 +42,7 @@ target_compile_definitions(stack_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINAR
 add_dependencies(stack_test ddpgfd ddpgfd-replay ddpgfd-learner ddpgfd-actor)
 foreach(case StackLaunch.TwoActorsLearnSlot Stack.ReplayRatioStaysWithinTolerance
         Stack.ReplayKilledAndRestartedLosesNothing Stack.NeverWaitActorStartedWhileTheServerIsDownLosesNothing
+        Stack.NeverWaitActorStoppedRightAfterTheServerComesUpSendsWhatItHoldsAtOnce
         Stack.LearnerKilledResumesAndVersionsNeverGoBack
         Stack.LateActorGetsTheWeightsWithinASecond Stack.MalformedMessagesAreDroppedAndCounted
         Stack.SeveralMinibatchesPerRequest StackLaunch.AnActorKilledEndsTheRunWithAnErrorNamingIt

@@ -438,6 +438,46 @@ TEST_F(Stack, NeverWaitActorStartedWhileTheServerIsDownLosesNothing) {
   EXPECT_EQ(transitions, steps) << "every step once";
 }
 
+// A robot actor stopped just after a replay restart once lost two batches:
+// sent while no server listened, their next resend was due as its stop's wait
+// for acknowledgements ended. Here the next resend is a minute away; the stop
+// sends what is unacknowledged at once, and everything arrives once.
+TEST_F(Stack, NeverWaitActorStoppedRightAfterTheServerComesUpSendsWhatItHoldsAtOnce) {
+  bus::Bus bus{bus::BusConfig{}};
+  testing::Inbox<ddpgfd_msgs::actor_stats_t> stats;
+  auto sub = bus.Subscribe(bus::kActorStats, stats.Handler());
+  auto& actor = Start("actor-0", {kBin + "/actor/ddpgfd-actor", "--task", "peg", "--actor_id", "0", "--never_wait",
+                                  "true", "--initial_weights", "true", "--resend_after_s", "60"});
+  const int64_t end = MonotonicNs() + 60'000'000'000;
+  while (MonotonicNs() < end) {
+    const auto m = stats.Messages();
+    if (!m.empty() && m.back().transitions_sent >= 200) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(stats.Messages().empty());
+  ASSERT_GE(stats.Messages().back().transitions_sent, 200);
+  Start("replay", {kBin + "/replay_server/ddpgfd-replay", "--obs_dim", "35", "--act_dim", "7", "--n_step", "10", "--gamma",
+                   "0.97", "--rate_limiter.replay_ratio", "0", "--data_dir", Path("replay")});
+  ASSERT_TRUE(WaitForText(Path("replay.log"), "serving", 30000));
+  actor.Signal(SIGTERM);
+  // Well before the resend a minute after its first batch.
+  ASSERT_EQ(actor.Wait(20000), 0) << Slurp(Path("actor-0.log"));
+  EXPECT_EQ(Slurp(Path("actor-0.log")).find("stopping with"), std::string::npos) << "stopped holding some";
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // its last ACTOR_STATS
+  EXPECT_EQ(Stop("replay"), 0);
+  int duplicates = 0;
+  const auto logged = LoggedBatches(Path("replay/transitions.lcmlog"), &duplicates);
+  EXPECT_EQ(duplicates, 0);
+  const auto& seqs = logged.count(0) ? logged.at(0) : std::map<int64_t, int>{};
+  ASSERT_FALSE(seqs.empty());
+  int64_t transitions = 0, expect = 0;
+  for (const auto& [seq, n] : seqs) {
+    EXPECT_EQ(seq, expect++) << "a gap";
+    transitions += n;
+  }
+  EXPECT_EQ(transitions, stats.Messages().back().transitions_sent) << "every transition sent, stored once";
+}
+
 TEST_F(Stack, LearnerKilledResumesAndVersionsNeverGoBack) {
   bus::Bus bus{bus::BusConfig{}};
   testing::Inbox<ddpgfd_msgs::policy_weights_t> weights;
