@@ -39,6 +39,17 @@ using Args = std::vector<std::string>;
 const std::string kBin = DDPGFD_BINARY_DIR;
 
 // Waits until `path` contains `text`; false on timeout.
+// True once an actor's ACTOR_STATS say it sent at least n transitions.
+bool SentAtLeast(testing::Inbox<ddpgfd_msgs::actor_stats_t>& stats, int64_t n, int64_t timeout_ms) {
+  const int64_t end = MonotonicNs() + timeout_ms * 1'000'000;
+  while (MonotonicNs() < end) {
+    const auto m = stats.Messages();
+    if (!m.empty() && m.back().transitions_sent >= n) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
 bool WaitForText(const std::string& path, const std::string& text, int64_t timeout_ms) {
   const int64_t end = MonotonicNs() + timeout_ms * 1'000'000;
   while (MonotonicNs() < end) {
@@ -410,14 +421,7 @@ TEST_F(Stack, NeverWaitActorStartedWhileTheServerIsDownLosesNothing) {
                                   "true", "--initial_weights", "true", "--max_env_steps", "4000", "--resend_after_s", "10",
                                   "--summary_out", Path("actor-0.json")});
   // Batches go out, nothing acknowledges them.
-  const int64_t end = MonotonicNs() + 60'000'000'000;
-  while (MonotonicNs() < end) {
-    const auto m = stats.Messages();
-    if (!m.empty() && m.back().transitions_sent >= 400) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ASSERT_FALSE(stats.Messages().empty());
-  ASSERT_GE(stats.Messages().back().transitions_sent, 400);
+  ASSERT_TRUE(SentAtLeast(stats, 400, 60000));
   Start("replay", {kBin + "/replay_server/ddpgfd-replay", "--obs_dim", "35", "--act_dim", "7", "--n_step", "10", "--gamma",
                    "0.97", "--rate_limiter.replay_ratio", "0", "--data_dir", Path("replay")});
   EXPECT_EQ(actor.Wait(120000), 0);
@@ -448,14 +452,7 @@ TEST_F(Stack, NeverWaitActorStoppedRightAfterTheServerComesUpSendsWhatItHoldsAtO
   auto sub = bus.Subscribe(bus::kActorStats, stats.Handler());
   auto& actor = Start("actor-0", {kBin + "/actor/ddpgfd-actor", "--task", "peg", "--actor_id", "0", "--never_wait",
                                   "true", "--initial_weights", "true", "--resend_after_s", "60"});
-  const int64_t end = MonotonicNs() + 60'000'000'000;
-  while (MonotonicNs() < end) {
-    const auto m = stats.Messages();
-    if (!m.empty() && m.back().transitions_sent >= 200) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ASSERT_FALSE(stats.Messages().empty());
-  ASSERT_GE(stats.Messages().back().transitions_sent, 200);
+  ASSERT_TRUE(SentAtLeast(stats, 200, 60000));
   Start("replay", {kBin + "/replay_server/ddpgfd-replay", "--obs_dim", "35", "--act_dim", "7", "--n_step", "10", "--gamma",
                    "0.97", "--rate_limiter.replay_ratio", "0", "--data_dir", Path("replay")});
   ASSERT_TRUE(WaitForText(Path("replay.log"), "serving", 30000));
