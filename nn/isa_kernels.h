@@ -7,7 +7,8 @@
 namespace ddpgfd::nn {
 
 // The numeric kernels the networks spend their time in -- the layers' three
-// matrix products and Adam -- compiled once per x86-64 micro-architecture
+// matrix products, what follows them (bias, layer norm, activation, and their
+// backward), L2 and Adam -- compiled once per x86-64 micro-architecture
 // level into every binary (nn/kernels/isa_kernels_variant.cc; the build keeps
 // each copy's inline code private to it: cmake/privatize_inline_symbols.sh),
 // the widest level the CPU runs picked at start-up, as OpenBLAS and PyTorch
@@ -24,6 +25,22 @@ struct IsaKernels {
   void (*weight_grad)(const float* d, const float* x, float* dw, int m, int k, int n);
   // g (k x n, col-major) = W^T (W: m x k, row-major) * d (m x n, col-major): the gradient below.
   void (*input_grad)(const float* w, const float* d, float* g, int m, int k, int n);
+  // After a layer's product, per column of pre (m x n, col-major): pre += b;
+  // with layer_norm, normed = (pre - mean) / sqrt(var + 1e-5) over the column
+  // and inv_std[j] = 1 / sqrt(var + 1e-5) (both unused, may be null, without);
+  // post = act(normed or pre). `act` is an nn::Activation (nn/mlp.h): 0 linear,
+  // 1 ReLU, 2 tanh.
+  void (*activate)(const float* b, float* pre, float* normed, float* inv_std, float* post, int m, int n, int act,
+                   bool layer_norm);
+  // Backward through `activate`: delta (m x n) holds dLoss/dpost on entry and
+  // dLoss/dpre on return (the ReLU's and tanh's derivatives read from post);
+  // bias_grad (m), when not null, += delta's row sums.
+  void (*activate_backward)(const float* normed, const float* inv_std, const float* post, float* delta,
+                            float* bias_grad, int m, int n, int act, bool layer_norm);
+  // y += a * x over n floats (L2's gradient).
+  void (*axpy)(float* y, const float* x, float a, int64_t n);
+  // sum of x^2 over n floats, accumulated in double (L2's value).
+  double (*sum_squares)(const float* x, int64_t n);
   // Adam (nn/adam.h) over n parameters: c1, c2 the bias corrections 1 - beta^t.
   void (*adam)(float* params, const float* grads, float* m, float* v, int64_t n, float lr, float beta1, float beta2,
                float eps, float c1, float c2);

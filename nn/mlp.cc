@@ -18,49 +18,6 @@ void CheckLayerWidths(const std::vector<int>& widths, const std::string& key, si
   }
 }
 
-namespace {
-
-void Activate(Activation act, const Matrix& pre, Matrix& post) {
-  switch (act) {
-    case Activation::kLinear: post = pre; break;
-    case Activation::kRelu: post = pre.cwiseMax(0.0f); break;
-    case Activation::kTanh: post = pre.array().tanh(); break;
-  }
-}
-
-// delta = upstream * act'(pre), with post = act(pre) at hand.
-void ActivationGrad(Activation act, const Matrix& pre, const Matrix& post, Matrix& delta) {
-  switch (act) {
-    case Activation::kLinear: break;
-    case Activation::kRelu: delta.array() *= (pre.array() > 0.0f).cast<float>(); break;
-    case Activation::kTanh: delta.array() *= 1.0f - post.array().square(); break;
-  }
-}
-
-// Per column: normed = (pre - mean) / sqrt(var + eps), inv_std = its 1 / sqrt(var + eps).
-// `mean` is scratch (kept in the workspace so that a call allocates nothing).
-void LayerNormForward(const Matrix& pre, Matrix& normed, Eigen::RowVectorXf& inv_std, Eigen::RowVectorXf& mean) {
-  constexpr float kEps = 1e-5f;  // PyTorch's and flax's default
-  mean = pre.colwise().mean();
-  normed = pre.rowwise() - mean;
-  inv_std = ((normed.array().square().colwise().sum() / static_cast<float>(pre.rows())) + kEps).rsqrt().matrix();
-  normed.array().rowwise() *= inv_std.array();
-}
-
-// delta holds dL/dnormed on entry and dL/dpre on return:
-// dL/dpre = inv_std * (g - mean(g) - normed * mean(g . normed)), per column.
-// `mean_g` and `mean_gn` are scratch.
-void LayerNormBackward(const Matrix& normed, const Eigen::RowVectorXf& inv_std, Matrix& delta, Eigen::RowVectorXf& mean_g,
-                       Eigen::RowVectorXf& mean_gn) {
-  const float inv_n = 1.0f / static_cast<float>(delta.rows());
-  mean_g = delta.colwise().sum() * inv_n;
-  mean_gn = delta.cwiseProduct(normed).colwise().sum() * inv_n;
-  delta.rowwise() -= mean_g;
-  delta -= normed * mean_gn.asDiagonal();
-  delta.array().rowwise() *= inv_std.array();
-}
-
-}  // namespace
 
 int64_t MlpSpec::num_params() const {
   int64_t n = 0;
@@ -122,18 +79,21 @@ const Matrix& Mlp::Forward(const Eigen::Ref<const Matrix>& input, MlpWorkspace& 
   const auto cols = static_cast<int>(input.cols());
   for (int l = 0; l < layers; ++l) {
     const auto i = static_cast<size_t>(l) + 1;
+    const int rows = spec_.sizes[i];
     Matrix& pre = ws.pre[i];
-    pre.resize(spec_.sizes[i], cols);  // no-op when the shape is unchanged
-    // a = W x + b   (one GEMM per layer)
-    kernels.forward(params_.data() + WeightOffset(l), ws.post[i - 1].data(), pre.data(), spec_.sizes[i], spec_.sizes[i - 1], cols);
-    pre.colwise() += b(l);
+    pre.resize(rows, cols);  // no-op when the shape is unchanged
+    ws.post[i].resize(rows, cols);
+    // a = W x + b   (one GEMM per layer), then the norm and activation
+    kernels.forward(params_.data() + WeightOffset(l), ws.post[i - 1].data(), pre.data(), rows, spec_.sizes[i - 1], cols);
     const bool last = l == layers - 1;
-    if (!last && spec_.hidden_layer_norm) {
-      LayerNormForward(pre, ws.normed[i], ws.inv_std[i], ws.col_mean);
-      Activate(Activation::kRelu, ws.normed[i], ws.post[i]);
-    } else {
-      Activate(last ? spec_.output : Activation::kRelu, pre, ws.post[i]);
+    const bool norm = !last && spec_.hidden_layer_norm;
+    if (norm) {
+      ws.normed[i].resize(rows, cols);
+      ws.inv_std[i].resize(cols);
     }
+    kernels.activate(params_.data() + BiasOffset(l), pre.data(), norm ? ws.normed[i].data() : nullptr,
+                     norm ? ws.inv_std[i].data() : nullptr, ws.post[i].data(), rows, cols,
+                     static_cast<int>(last ? spec_.output : Activation::kRelu), norm);
   }
   return ws.post.back();
 }
@@ -148,18 +108,16 @@ void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws
     const auto i = static_cast<size_t>(l) + 1;
     Matrix& delta = ws.delta[i];
     const bool last = l == layers - 1;
-    if (!last && spec_.hidden_layer_norm) {
-      ActivationGrad(Activation::kRelu, ws.normed[i], ws.post[i], delta);
-      LayerNormBackward(ws.normed[i], ws.inv_std[i], delta, ws.col_mean, ws.col_mean2);
-    } else {
-      ActivationGrad(last ? spec_.output : Activation::kRelu, ws.pre[i], ws.post[i], delta);
-    }
+    const bool norm = !last && spec_.hidden_layer_norm;
     const auto cols = static_cast<int>(delta.cols());
+    // dL/dpre from dL/dpost; dL/db = its row sums
+    kernels.activate_backward(norm ? ws.normed[i].data() : nullptr, norm ? ws.inv_std[i].data() : nullptr,
+                              ws.post[i].data(), delta.data(), accumulate_params ? grads_.data() + BiasOffset(l) : nullptr,
+                              spec_.sizes[i], cols, static_cast<int>(last ? spec_.output : Activation::kRelu), norm);
     if (accumulate_params) {
       // dL/dW = delta x^T
       kernels.weight_grad(delta.data(), ws.post[i - 1].data(), grads_.data() + WeightOffset(l), spec_.sizes[i],
                           spec_.sizes[i - 1], cols);
-      Eigen::Map<Vector>(grads_.data() + BiasOffset(l), spec_.sizes[i]) += delta.rowwise().sum();
     }
     if (l == 0 && !input_grad) break;
     Matrix& below = l == 0 ? ws.input_grad : ws.delta[i - 1];
@@ -171,16 +129,14 @@ void Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, MlpWorkspace& ws
 
 void Mlp::AddL2Grad(float lambda) {
   for (int l = 0; l < spec_.num_layers(); ++l) {
-    const int64_t n = BiasOffset(l) - WeightOffset(l);
-    grads_.segment(WeightOffset(l), n) += lambda * params_.segment(WeightOffset(l), n);
+    Kernels().axpy(grads_.data() + WeightOffset(l), params_.data() + WeightOffset(l), lambda, BiasOffset(l) - WeightOffset(l));
   }
 }
 
 double Mlp::L2Norm2Half() const {
   double sum = 0.0;
   for (int l = 0; l < spec_.num_layers(); ++l) {
-    const int64_t n = BiasOffset(l) - WeightOffset(l);
-    sum += params_.segment(WeightOffset(l), n).cast<double>().squaredNorm();
+    sum += Kernels().sum_squares(params_.data() + WeightOffset(l), BiasOffset(l) - WeightOffset(l));
   }
   return 0.5 * sum;
 }

@@ -47,7 +47,6 @@ struct MlpWorkspace {
   std::vector<Matrix> post;  // activation of layer l; post[0] is the input
   std::vector<Matrix> delta; // dLoss/dpre of layer l (backward)
   Matrix input_grad;         // dLoss/dinput (backward)
-  Eigen::RowVectorXf col_mean, col_mean2;  // hidden_layer_norm: per-column means (scratch, any layer)
 };
 
 // A multi-layer perceptron in float32 with all parameters in one flat vector

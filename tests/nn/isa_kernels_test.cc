@@ -1,5 +1,6 @@
 // Every x86-64 level compiled in (nn/isa_kernels.h) that this CPU runs gives
-// the baseline's (SSE2) results: the three layer products and Adam directly,
+// the baseline's (SSE2) results: the three layer products, their follow-up
+// (bias, layer norm, activations), L2 and Adam directly,
 // and a whole network's forward and backward. Sums are taken in another order
 // and with FMA at wider levels, so results agree to a few float ulps times
 // the sum's length, not bit for bit: tolerance 1e-5 relative to the largest
@@ -102,6 +103,28 @@ TEST(IsaKernels, EveryRunnableLevelComputesTheBaselinesProductsAndAdam) {
       k.input_grad(w.data(), d.data(), g.data(), m, kk, n);
       Baseline().input_grad(w.data(), d.data(), g_want.data(), m, kk, n);
       ExpectClose(g, g_want, "input_grad " + what);
+      // The layer's follow-up at every activation, with and without layer norm,
+      // from the same input (the baseline's product) at both levels.
+      const auto b = Random(mz, 20);
+      for (const int act : {0, 1, 2}) {
+        for (const bool norm : {false, true}) {
+          if (norm && (act != 1 || m < 2)) continue;  // the norm is of hidden (ReLU) layers
+          const std::string how = what + " act " + std::to_string(act) + (norm ? " norm" : "");
+          std::vector<float> pre = want, pre_want = want, normed(mz * nz), normed_want(mz * nz), inv(nz), inv_want(nz),
+                             post(mz * nz), post_want(mz * nz);
+          k.activate(b.data(), pre.data(), normed.data(), inv.data(), post.data(), m, n, act, norm);
+          Baseline().activate(b.data(), pre_want.data(), normed_want.data(), inv_want.data(), post_want.data(), m, n, act,
+                              norm);
+          ExpectClose(post, post_want, "activate " + how);
+          auto delta = Random(mz * nz, 21), delta_want = delta;
+          auto bias_grad = Random(mz, 22), bias_grad_want = bias_grad;
+          k.activate_backward(normed.data(), inv.data(), post.data(), delta.data(), bias_grad.data(), m, n, act, norm);
+          Baseline().activate_backward(normed_want.data(), inv_want.data(), post_want.data(), delta_want.data(),
+                                       bias_grad_want.data(), m, n, act, norm);
+          ExpectClose(delta, delta_want, "activate_backward " + how);
+          ExpectClose(bias_grad, bias_grad_want, "bias gradient " + how);
+        }
+      }
     }
     for (const int64_t n : {int64_t{1}, int64_t{17}, int64_t{70000}}) {
       const auto nz = static_cast<size_t>(n);
@@ -114,6 +137,12 @@ TEST(IsaKernels, EveryRunnableLevelComputesTheBaselinesProductsAndAdam) {
       ExpectClose(m, m_want, std::string("adam m ") + k.name);
       ExpectClose(v, v_want, std::string("adam v ") + k.name);
       ExpectClose(p, p_want, std::string("adam params ") + k.name);
+      auto y = p, y_want = p;
+      k.axpy(y.data(), grads.data(), -0.25f, n);
+      Baseline().axpy(y_want.data(), grads.data(), -0.25f, n);
+      ExpectClose(y, y_want, std::string("axpy ") + k.name);
+      const double squares = k.sum_squares(grads.data(), n), squares_want = Baseline().sum_squares(grads.data(), n);
+      EXPECT_NEAR(squares, squares_want, 1e-12 * squares_want) << k.name;
     }
   }
   EXPECT_GE(levels_run, 1);
@@ -158,7 +187,8 @@ TEST(IsaKernels, NoResultDependsOnWhereItsBuffersLie) {
   for (const IsaLevel& level : IsaLevels()) {
     if (!level.runnable) continue;
     const IsaKernels& kern = *level.kernels;
-    std::vector<float> want[6];
+    constexpr int kResults = 12;
+    std::vector<float> want[kResults];
     for (int trial = 0; trial < 40; ++trial) {
       const bool aligned = trial == 0;
       // Adam at its first step (m = v = 0) and at a later one.
@@ -172,11 +202,30 @@ TEST(IsaKernels, NoResultDependsOnWhereItsBuffersLie) {
       kern.forward(wb.at, xb.at, out.at, m, k, b);
       kern.weight_grad(db.at, xb.at, dw.at, m, k, b);
       kern.input_grad(wb.at, db.at, g.at, m, k, b);
-      const std::vector<float> got[6] = {p1.Values(static_cast<size_t>(n)), p2.Values(static_cast<size_t>(n)),
-                                         m2.Values(static_cast<size_t>(n)), out.Values(static_cast<size_t>(m * b)),
-                                         dw.Values(static_cast<size_t>(m * k)), g.Values(static_cast<size_t>(k * b))};
-      const char* names[6] = {"adam step 1", "adam step 3", "adam m", "forward", "weight_grad", "input_grad"};
-      for (int r = 0; r < 6; ++r) {
+      // What follows a product: bias, layer norm, ReLU (42 rows: a partial
+      // packet at every level), tanh, and their backward; L2's two loops.
+      const auto mz = static_cast<size_t>(m * b), kz = static_cast<size_t>(k * b);
+      Buffer pre(d, offset(aligned)), normed(std::vector<float>(mz, 7.0f), offset(aligned)),
+          inv_std(std::vector<float>(static_cast<size_t>(b), 7.0f), offset(aligned)),
+          post(std::vector<float>(mz, 7.0f), offset(aligned)), bias(x, offset(aligned));
+      kern.activate(bias.at, pre.at, normed.at, inv_std.at, post.at, m, b, 1, true);
+      Buffer delta(d, offset(aligned)), bias_grad(w, offset(aligned));
+      kern.activate_backward(normed.at, inv_std.at, post.at, delta.at, bias_grad.at, m, b, 1, true);
+      Buffer pre_t(x, offset(aligned)), post_t(std::vector<float>(kz, 7.0f), offset(aligned)), delta_t(x, offset(aligned));
+      kern.activate(bias.at, pre_t.at, nullptr, nullptr, post_t.at, k, b, 2, false);
+      kern.activate_backward(nullptr, nullptr, post_t.at, delta_t.at, nullptr, k, b, 2, false);
+      Buffer y(params, offset(aligned)), l2_of(grads, offset(aligned));
+      kern.axpy(y.at, l2_of.at, 1e-5f, n);
+      const float sum_squares = static_cast<float>(kern.sum_squares(l2_of.at, n));
+      const std::vector<float> got[kResults] = {
+          p1.Values(static_cast<size_t>(n)), p2.Values(static_cast<size_t>(n)), m2.Values(static_cast<size_t>(n)),
+          out.Values(mz), dw.Values(static_cast<size_t>(m * k)), g.Values(kz),
+          post.Values(mz), delta.Values(mz), bias_grad.Values(static_cast<size_t>(m)),
+          post_t.Values(kz), delta_t.Values(kz), {y.at[n - 1], y.at[0], sum_squares}};
+      const char* names[kResults] = {"adam step 1", "adam step 3", "adam m", "forward", "weight_grad", "input_grad",
+                                     "layer norm + relu", "its backward", "bias gradient", "tanh", "tanh backward",
+                                     "axpy, sum_squares"};
+      for (int r = 0; r < kResults; ++r) {
         if (aligned) {
           want[r] = got[r];
         } else {
@@ -184,6 +233,73 @@ TEST(IsaKernels, NoResultDependsOnWhereItsBuffersLie) {
         }
       }
     }
+  }
+}
+
+// Hand-computed: the column [1 1 3 3] + b has mean 2 and variance 1 (b moves
+// it by [0.5 0.5 0.5 0.5]: same variance, mean 2.5), so layer norm gives
+// [-1 -1 1 1] / sqrt(1 + 1e-5) and ReLU keeps the last two. Five copies of it
+// in one column of 20 (the same mean and variance): a partial packet at every
+// level. Backward of that with dL/dpost = [1 2 3 4]: ReLU leaves g = [0 0 3 4],
+// mean(g) = 7/4, mean(g normed) = 7/4 s (s = 1/sqrt(1 + 1e-5)), so
+// dL/dpre = s (g - 7/4 - normed 7/4 s) = s [0, 0, -1/2, 1/2] up to s^2 = 1 - 1e-5.
+TEST(IsaKernels, BiasLayerNormActivationsAndTheirBackwardAreTheFormulas) {
+  const float s = 1.0f / std::sqrt(1.0f + 1e-5f);
+  for (const IsaLevel& level : IsaLevels()) {
+    if (!level.runnable) continue;
+    const IsaKernels& k = *level.kernels;
+    const std::string name = k.name;
+    for (const int copies : {1, 5}) {
+      const int m = 4 * copies;
+      std::vector<float> pre, b, dpost;
+      for (int c = 0; c < copies; ++c) {
+        pre.insert(pre.end(), {1.0f, 1.0f, 3.0f, 3.0f});
+        b.insert(b.end(), {0.5f, 0.5f, 0.5f, 0.5f});
+        dpost.insert(dpost.end(), {1.0f, 2.0f, 3.0f, 4.0f});
+      }
+      std::vector<float> normed(pre.size(), 9.0f), post(pre.size(), 9.0f), bias_grad(pre.size(), 1.0f);
+      float inv_std = 9.0f;
+      k.activate(b.data(), pre.data(), normed.data(), &inv_std, post.data(), m, 1, 1, true);
+      EXPECT_NEAR(inv_std, s, 1e-7f) << name;
+      for (int i = 0; i < m; ++i) {
+        const float want_pre = i % 4 < 2 ? 1.5f : 3.5f, want_normed = i % 4 < 2 ? -s : s;
+        EXPECT_FLOAT_EQ(pre[static_cast<size_t>(i)], want_pre) << name << " pre " << i;
+        EXPECT_NEAR(normed[static_cast<size_t>(i)], want_normed, 1e-6f) << name << " normed " << i;
+        EXPECT_NEAR(post[static_cast<size_t>(i)], std::max(want_normed, 0.0f), 1e-6f) << name << " post " << i;
+      }
+      std::vector<float> delta = dpost;
+      k.activate_backward(normed.data(), &inv_std, post.data(), delta.data(), bias_grad.data(), m, 1, 1, true);
+      const float want[4] = {0.0f, 0.0f, -0.5f, 0.5f};
+      for (int i = 0; i < m; ++i) {
+        EXPECT_NEAR(delta[static_cast<size_t>(i)], want[i % 4], 1e-4f) << name << " dL/dpre " << i << " of " << m;
+        EXPECT_NEAR(bias_grad[static_cast<size_t>(i)], 1.0f + want[i % 4], 1e-4f) << name << " bias grad " << i;
+      }
+    }
+    // No norm: ReLU [-1 0 2] (+ b = 0), tanh of atanh(0.5) and 0, linear; then backward.
+    std::vector<float> pre{-1.0f, 0.0f, 2.0f}, zero_b(3, 0.0f), post(3, 9.0f);
+    k.activate(zero_b.data(), pre.data(), nullptr, nullptr, post.data(), 3, 1, 1, false);
+    EXPECT_EQ(post, (std::vector<float>{0.0f, 0.0f, 2.0f})) << name;
+    std::vector<float> delta{5.0f, 6.0f, 7.0f}, bias_grad(3, 0.0f);
+    k.activate_backward(nullptr, nullptr, post.data(), delta.data(), bias_grad.data(), 3, 1, 1, false);
+    EXPECT_EQ(delta, (std::vector<float>{0.0f, 0.0f, 7.0f})) << name;
+    EXPECT_EQ(bias_grad, delta) << name;
+    std::vector<float> pre_t{0.0f, 0.54930614f}, post_t(2, 9.0f), delta_t{2.0f, 2.0f};
+    k.activate(zero_b.data(), pre_t.data(), nullptr, nullptr, post_t.data(), 2, 1, 2, false);
+    EXPECT_NEAR(post_t[0], 0.0f, 1e-7f) << name;
+    EXPECT_NEAR(post_t[1], 0.5f, 1e-6f) << name;
+    k.activate_backward(nullptr, nullptr, post_t.data(), delta_t.data(), nullptr, 2, 1, 2, false);
+    EXPECT_NEAR(delta_t[0], 2.0f, 1e-6f) << name;   // 2 (1 - 0^2)
+    EXPECT_NEAR(delta_t[1], 1.5f, 1e-5f) << name;   // 2 (1 - 0.5^2)
+    std::vector<float> lin{-3.0f, 4.0f}, b2{1.0f, -1.0f}, post_l(2, 9.0f);
+    k.activate(b2.data(), lin.data(), nullptr, nullptr, post_l.data(), 2, 1, 0, false);
+    EXPECT_EQ(post_l, (std::vector<float>{-2.0f, 3.0f})) << name;
+    // L2: y += 0.5 [2 4 ...], sum of squares of 1..19 = 19 20 39 / 6 = 2470.
+    std::vector<float> y(19, 1.0f), x(19);
+    for (size_t i = 0; i < x.size(); ++i) x[i] = static_cast<float>(i + 1);
+    k.axpy(y.data(), x.data(), 0.5f, 19);
+    for (size_t i = 0; i < y.size(); ++i) EXPECT_FLOAT_EQ(y[i], 1.0f + 0.5f * static_cast<float>(i + 1)) << name;
+    EXPECT_DOUBLE_EQ(k.sum_squares(x.data(), 19), 2470.0) << name;
+    EXPECT_DOUBLE_EQ(k.sum_squares(x.data(), 0), 0.0) << name;
   }
 }
 
