@@ -152,6 +152,7 @@ def markdown(claims):
             elif t["seeds"] == 0:
                 cells.append("not run")
             else:
-                cells.append(f"{t['verdict']}: {t['measured']} ({t['seeds']} seeds)")
+                seeds = "1 seed" if t["seeds"] == 1 else f"{t['seeds']} seeds"
+                cells.append(f"{t['verdict']}: {t['measured']} ({seeds})")
         lines.append(f"| {c['claim']} | {c['status']} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -23,8 +23,8 @@
 # continued by the same command with the same --out, and --tasks / --methods subsets can be run
 # one after another into one DIR; the aggregate covers every run in DIR. --jobs runs at a time
 # (default: nproc); --out must have no spaces. Long: 75 runs by default (60 + 15 demo-count
-# runs), each env steps x 40 updates at ~2,500 updates/s per core: 40,000 env steps are about
-# 11 min a run, 100,000 about 27 min (docs/RESULTS.md "The paper's experiment").
+# runs), each env steps x 40 updates at ~4,000 updates/s per core: 40,000 env steps are about
+# 7 min a run, 100,000 about 17 min, cable's 25 min more (docs/RESULTS.md "The paper's experiment").
 set -euo pipefail
 build="$1"; shift
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"

@@ -305,6 +305,9 @@ def test_claims(tmp):
     check(len(table) == 2 + len(CLAIM_IDS), f"markdown rows {len(table)}")
     check(table[2].startswith("| DDPGfD with the sparse reward solves all four tasks | incomplete | yes: ")
           and table[2].endswith("| not run | not run | not run |"), f"markdown row {table[2]}")
+    check("(3 seeds)" in table[2], f"markdown row {table[2]}")
+    one = claims.markdown(claims.evaluate({"peg": task(ddpgfd_sparse=block([1.0]))}, None)).splitlines()
+    check("pending: final success 100% (1 seed) |" in one[2], f"one seed: {one[2]}")
 
     # aggregate.py writes the same table and puts the claims in its JSON line.
     out = tmp / "out"
