@@ -155,7 +155,7 @@ ddpgfd_msgs::safety_status_t GateService::MakeStatus(const LoopOutput& o, int64_
   std::copy_n(host.begin(), std::min(host.size(), sizeof(s.host) - 1), s.host);  // NUL-padded: s is zeroed
   s.state = static_cast<int8_t>(o.state);
   s.fault_code = static_cast<int32_t>(o.fault);
-  s.state_since_utime = wall_now - (mono_now_us - o.state_since_us);
+  s.state_since_utime = state_since_clock_.Utime(o.state_since_us, wall_now, mono_now_us);
   s.realtime = realtime_.realtime();
   s.rt_priority = realtime_.fifo ? config_.rt_priority : 0;
   s.ticks = o.tick;

@@ -10,6 +10,7 @@
 #include "msgs/robot_bus_endpoint.h"
 #include "safety/gate_config.h"
 #include "safety/gate_loop.h"
+#include "safety/state_since_clock.h"
 
 namespace ddpgfd::safety {
 
@@ -60,6 +61,7 @@ class GateService {
   int64_t command_serial_ = 0, clear_serial_ = 0;  // each written by one I/O thread
   ForceRun force_run_;                             // the state I/O thread's: it sees every state
   rt::LatencyHistogram state_to_command_us_;       // written by the publisher thread
+  StateSinceClock state_since_clock_;              // the publisher thread's
   bus::Publisher<ddpgfd_msgs::robot_command_t> command_publisher_;
   bus::Publisher<ddpgfd_msgs::safety_status_t> status_publisher_;
   msgs::SignedSender<ddpgfd_msgs::robot_command_t> command_sender_;

@@ -158,6 +158,7 @@ ddpgfd_add_test(driver_service_test SOURCES robot_driver/driver_service_test.cc 
 # End robot driver.
 ddpgfd_add_test(gate_supervisor_test SOURCES safety/gate_supervisor_test.cc DEPS ddpgfd::safety_math LABELS safety)
 ddpgfd_add_test(gate_loop_test SOURCES safety/gate_loop_test.cc DEPS ddpgfd::safety LABELS safety)
+ddpgfd_add_test(state_since_clock_test SOURCES safety/state_since_clock_test.cc DEPS ddpgfd::safety_math LABELS safety)
 # Under the interposed allocation counter (glibc has no malloc hooks).
 ddpgfd_add_test(gate_loop_allocations_test SOURCES safety/gate_loop_allocations_test.cc DEPS ddpgfd::safety LABELS safety)
 set_tests_properties(gate_loop_allocations_test PROPERTIES ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:ddpgfd_malloc_counter>")
