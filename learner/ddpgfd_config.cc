@@ -13,6 +13,10 @@ void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
   r.Add("learner.eps_demo", &c.eps_demo, "extra priority of demonstrations");
   r.Add("learner.target_period", &c.target_period, "N': updates between target replacements");
   r.Add("learner.tau", &c.tau, "soft target update rate (0: hard every N')");
+  r.Add("learner.bc_weight", &c.bc_weight,
+        "not the paper's: weight of a behaviour-cloning loss on the demonstrations in the actor's loss (0: off)");
+  r.Add("learner.q_filter", &c.q_filter,
+        "with bc_weight: clone a demonstration only where Q(s, a_demo) > Q(s, pi(s)) (Nair et al. 2018)");
   r.Add("learner.critic_layer_norm", &c.critic_layer_norm, "layer norm before each hidden ReLU of the critic");
   r.Add("learner.kernels", &c.kernels,
         "x86-64 level of the network kernels: auto (the widest this CPU runs) | x86-64 | x86-64-v2 | x86-64-v3 | x86-64-v4");

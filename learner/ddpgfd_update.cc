@@ -28,6 +28,7 @@ void DdpgfdConfig::ValidateHyperparameters() const {
   if (eps_demo < 0.0f) throw StartupError("learner.eps_demo: must be >= 0");
   if (target_period < 1) throw StartupError("learner.target_period: must be >= 1");
   if (!(tau >= 0.0f && tau <= 1.0f)) throw StartupError("learner.tau: must be in [0, 1]");
+  if (!(bc_weight >= 0.0f && std::isfinite(bc_weight))) throw StartupError("learner.bc_weight: must be >= 0");
   if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
     throw StartupError("learner.kernels: " + problem);
   }
@@ -103,7 +104,8 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
   critic_in_.topRows(obs) = batch.s;
   critic_in_.bottomRows(act) = batch.a;
   const nn::Matrix& q = critic_.Forward(critic_in_, critic_ws_);
-  td1_ = target_q1_ - q.row(0).transpose();  // delta_1 = R_1 - Q(s, a)
+  q_stored_ = q.row(0).transpose();  // Q(s, a) at the stored actions: the Q filter's reference
+  td1_ = target_q1_ - q_stored_;     // delta_1 = R_1 - Q(s, a)
   dq_.resize(1, B);
   const float inv_b = 1.0f / static_cast<float>(B);
   double l1 = 0.0, ln = 0.0;
@@ -150,6 +152,7 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
   dq_.setConstant(-inv_b);
   critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/false);
   dpi_ = critic_ws_.input_grad.bottomRows(act);  // dL/da = -grad_a Q / B
+  if (config_.bc_weight > 0.0f) AddBehaviourCloning(batch, q_pi, m);
   actor_.ZeroGrads();
   actor_.Backward(dpi_, actor_ws_, /*accumulate_params=*/true, /*input_grad=*/false);
   actor_.AddL2Grad(config_.lambda2);
@@ -176,6 +179,28 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
     target_critic_.CopyFrom(critic_);
   }
   return m;
+}
+
+// Not the paper's (DdpgfdConfig::bc_weight): L_BC = (1/B) sum_{i demo, kept}
+// |pi(s_i) - a_i|^2, kept where Q(s_i, a_i) > Q(s_i, pi(s_i)) under the Q
+// filter; its gradient 2 bc_weight (pi(s_i) - a_i) / B joins dL/da.
+void DdpgfdLearner::AddBehaviourCloning(const core::TransitionBatch& batch, const nn::Matrix& q_pi, UpdateMetrics& m) {
+  const int B = batch.size();
+  const nn::Matrix& pi = actor_ws_.post.back();  // this update's pi(s), from the forward above
+  const float scale = 2.0f * config_.bc_weight / static_cast<float>(B);
+  double bc = 0.0;
+  int demos = 0, kept = 0;
+  for (int i = 0; i < B; ++i) {
+    if (batch.is_demo[i] <= 0.5f) continue;
+    ++demos;
+    if (config_.q_filter && !(q_stored_[i] > q_pi(0, i))) continue;
+    ++kept;
+    bc += (pi.col(i) - batch.a.col(i)).squaredNorm();
+    dpi_.col(i) += scale * (pi.col(i) - batch.a.col(i));
+  }
+  m.bc_loss = bc / B;
+  m.bc_kept = demos > 0 ? static_cast<double>(kept) / demos : 0.0;
+  m.actor_loss += config_.bc_weight * m.bc_loss;
 }
 
 double DdpgfdLearner::BehaviourCloningStep(const core::TransitionBatch& batch) {

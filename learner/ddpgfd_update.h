@@ -30,6 +30,14 @@ struct DdpgfdConfig {
   int target_period = 100; // N': replace target networks every N' updates (hard)
   float tau = 0.0f;        // > 0: soft updates theta' <- tau theta + (1 - tau) theta' every update instead
   bool use_n_step = true;  // false: L1 only (ablation)
+  // Not the paper's: a behaviour-cloning term on the demonstrations in the
+  // actor's loss, bc_weight * (1/B) sum_demos |pi(s_i) - a_i|^2, with the Q
+  // filter of Nair et al. 2018 ("Overcoming exploration in RL with
+  // demonstrations") when q_filter: only where the critic rates the
+  // demonstrated action above the actor's, Q(s_i, a_i) > Q(s_i, pi(s_i)).
+  // 0 (off) is DDPGfD as the paper has it; docs/RESULTS.md measures it.
+  float bc_weight = 0.0f;
+  bool q_filter = true;
   // The network kernels' x86-64 level (nn/isa_kernels.h): a level's name
   // (tests compare levels), or "auto": the process's choice, which is the
   // widest this CPU runs unless something selected another. Process-wide: the
@@ -48,7 +56,9 @@ struct DdpgfdConfig {
 struct UpdateMetrics {
   double critic_loss = 0;   // L1 + lambda1 Ln + lambda2 L2reg (IS-weighted batch means)
   double l1 = 0, ln = 0;
-  double actor_loss = 0;    // -mean Q(s, pi(s)) + lambda2 L2reg
+  double actor_loss = 0;    // -mean Q(s, pi(s)) + bc_weight bc_loss + lambda2 L2reg
+  double bc_loss = 0;       // (1/B) sum over the demonstrations the filter kept of |pi(s) - a|^2
+  double bc_kept = 0;       // share of the batch's demonstrations the Q filter kept (1 without it)
   double mean_q = 0;        // mean Q(s, a)
   double mean_abs_td = 0;   // mean |delta_1|
   double demo_fraction = 0; // share of demonstrations in the batch
@@ -101,6 +111,8 @@ class DdpgfdLearner {
   static nn::MlpSpec CriticSpec(const DdpgfdConfig& c);
 
  private:
+  void AddBehaviourCloning(const core::TransitionBatch& batch, const nn::Matrix& q_pi, UpdateMetrics& m);
+
   DdpgfdConfig config_;
   nn::Mlp actor_, critic_, target_actor_, target_critic_;
   nn::Adam actor_adam_, critic_adam_;
@@ -108,7 +120,7 @@ class DdpgfdLearner {
   // Workspaces: reused every update, so steady-state updates allocate nothing.
   nn::MlpWorkspace actor_ws_, critic_ws_, target_actor_ws_, target_critic_ws_, act_ws_;
   nn::Matrix critic_in_, target_in_, dq_, dpi_, grad_a_;
-  nn::Vector target_q1_, target_qn_, td1_, tdn_;
+  nn::Vector target_q1_, target_qn_, td1_, tdn_, q_stored_;
 };
 
 }  // namespace ddpgfd::learner

@@ -155,6 +155,61 @@ TEST(DdpgfdUpdate, PriorityTakesTheActionGradientAtTheStoredAction) {
   EXPECT_NEAR(priorities[1], 39.241, 1e-4);
 }
 
+// The behaviour-cloning term (not the paper's; DdpgfdConfig::bc_weight) on
+// the linear critic, whose Q filter keeps a demonstration exactly where
+// w2 (a - pi(s)) > 0, i.e. a > pi(s) (w2 = 2):
+//   item 0, demo,  s = 1,  a = 0.9:  pi = tanh(0.6)  = 0.537 < a: kept;
+//   item 1, demo,  s = -1, a = -0.9: pi = tanh(-0.4) = -0.380 > a: filtered out;
+//   item 2, agent, s = 0,  a = 0.9:  never cloned.
+// L_actor = -mean Q(s, pi) + bc_weight (1/B) sum_kept (pi - a)^2 + lambda2 L2;
+// d/d(pre-tanh) of the BC term: bc_weight 2 (pi - a) (1 - pi^2) / B.
+TEST(DdpgfdUpdate, BehaviourCloningOnTheDemonstrationsTheQFilterKeeps) {
+  for (const bool filter : {true, false}) {
+    DdpgfdConfig c = HandConfig();
+    c.bc_weight = 0.5f;
+    c.q_filter = filter;
+    DdpgfdLearner learner(c);
+    SetHandParams(learner);
+    core::TransitionBatch b;
+    b.Resize(1, 1, 3);
+    b.s << 1.0f, -1.0f, 0.0f;
+    b.a << 0.9f, -0.9f, 0.9f;
+    b.r << 0.0f, 0.0f, 0.0f;
+    b.s_next << 0.0f, 0.0f, 0.0f;
+    b.done << 1.0f, 1.0f, 1.0f;
+    b.n_step_return << 0.0f, 0.0f, 0.0f;
+    b.s_n << 0.0f, 0.0f, 0.0f;
+    b.gamma_n << 0.5f, 0.5f, 0.5f;
+    b.n_step_done << 1.0f, 1.0f, 1.0f;
+    b.is_demo << 1.0f, 1.0f, 0.0f;
+    b.weight << 1.0f, 1.0f, 1.0f;
+    const UpdateMetrics m = learner.Update(b, nullptr);
+
+    const double s[] = {1, -1, 0}, a[] = {0.9, -0.9, 0.9};
+    const bool cloned[] = {true, !filter, false};
+    double actor_q = 0, bc = 0, du = 0, dc = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double pi = Pi(s[i]);
+      actor_q += Q(s[i], pi) / 3;
+      double dpre = -kW2 / 3 * (1 - pi * pi);
+      if (cloned[i]) {
+        bc += (pi - a[i]) * (pi - a[i]) / 3;
+        dpre += 0.5 * 2 * (pi - a[i]) * (1 - pi * pi) / 3;
+      }
+      du += dpre * s[i];
+      dc += dpre;
+    }
+    EXPECT_NEAR(m.bc_loss, bc, 1e-6) << filter;
+    EXPECT_DOUBLE_EQ(m.bc_kept, filter ? 0.5 : 1.0);
+    EXPECT_NEAR(m.actor_loss, -actor_q + 0.5 * bc + 0.01 * 0.5 * kU * kU, 1e-5) << filter;
+    const auto& ga = learner.mutable_actor().grads();
+    EXPECT_NEAR(ga[0], du + 0.01 * kU, 1e-5) << filter;
+    EXPECT_NEAR(ga[1], dc, 1e-5) << filter;
+    // By hand: filter on, (0.537 - 0.9)^2 / 3 = 0.0439; off, + (-0.380 + 0.9)^2 / 3 = 0.1340.
+    EXPECT_NEAR(m.bc_loss, filter ? 0.0439 : 0.1340, 1e-4) << filter;
+  }
+}
+
 TEST(DdpgfdUpdate, TargetsReplacedEveryNPrimeUpdates) {
   DdpgfdLearner learner(HandConfig());  // N' = 2
   SetHandParams(learner);
@@ -250,6 +305,14 @@ TEST(DdpgfdConfig, BadValuesNameTheField) {
     FAIL();
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("learner.gamma"), std::string::npos);
+  }
+  c = HandConfig();
+  c.bc_weight = -0.1f;
+  try {
+    c.Validate();
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.bc_weight"), std::string::npos);
   }
 }
 

@@ -271,7 +271,8 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                         "--learner.lambda2", Str(c.learner.lambda2), "--learner.lambda3", Str(c.learner.lambda3),
                                         "--learner.eps", Str(c.learner.eps), "--learner.eps_demo", Str(c.learner.eps_demo),
                                         "--learner.target_period", std::to_string(c.learner.target_period),
-                                        "--learner.tau", Str(c.learner.tau),
+                                        "--learner.tau", Str(c.learner.tau), "--learner.bc_weight", Str(c.learner.bc_weight),
+                                        "--learner.q_filter", c.learner.q_filter ? "true" : "false",
                                         "--learner.critic_layer_norm", c.learner.critic_layer_norm ? "true" : "false",
                                         "--learner.kernels", c.learner.kernels, "--hidden"};
   for (int32_t width : c.hidden) learner_args.push_back(std::to_string(width));
