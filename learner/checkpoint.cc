@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -23,6 +25,11 @@ void CopyAdam(const nn::LoadedNetwork& from, nn::Adam& to, const std::string& wh
   to.set_steps(from.adam_steps);
 }
 
+// Critic k and its target as the file names them: "critic" / "target_critic"
+// for k = 0 (the one-critic file is unchanged), "critic2" / "target_critic2"...
+std::string CriticName(int k) { return k == 0 ? "critic" : "critic" + std::to_string(k + 1); }
+std::string TargetCriticName(int k) { return "target_" + CriticName(k); }
+
 }  // namespace
 
 void SaveCheckpoint(const std::string& dir, const DdpgfdLearner& learner, const core::ObservationNormalizer& normalizer,
@@ -30,11 +37,17 @@ void SaveCheckpoint(const std::string& dir, const DdpgfdLearner& learner, const 
   fs::create_directories(dir);
   const std::string name = "checkpoint-" + std::to_string(counters.updates) + ".nn";
   const nn::Mlp norm = normalizer.AsNetwork();
-  nn::SaveNetworks(dir + "/" + name, {{"normalizer", &norm, nullptr},
-                                      {"actor", &learner.actor(), &learner.actor_optimizer()},
-                                      {"critic", &learner.critic(), &learner.critic_optimizer()},
-                                      {"target_actor", &learner.target_actor(), nullptr},
-                                      {"target_critic", &learner.target_critic(), nullptr}});
+  // The one-critic file's order, further critics after.
+  std::vector<nn::NamedNetwork> networks{{"normalizer", &norm, nullptr},
+                                         {"actor", &learner.actor(), &learner.actor_optimizer()},
+                                         {"critic", &learner.critic(), &learner.critic_optimizer()},
+                                         {"target_actor", &learner.target_actor(), nullptr},
+                                         {"target_critic", &learner.target_critic(), nullptr}};
+  for (int k = 1; k < learner.critic_count(); ++k) {
+    networks.push_back({CriticName(k), &learner.critic(k), &learner.critic_optimizer(k)});
+    networks.push_back({TargetCriticName(k), &learner.target_critic(k), nullptr});
+  }
+  nn::SaveNetworks(dir + "/" + name, networks);
   const nlohmann::json latest = {{"file", name},
                                  {"updates", counters.updates},
                                  {"policy_version", counters.policy_version},
@@ -81,11 +94,13 @@ std::optional<CheckpointCounters> LoadCheckpoint(const std::string& dir, DdpgfdL
     into.params() = n.network.params();
   };
   take("actor", learner.mutable_actor());
-  take("critic", learner.mutable_critic());
   take("target_actor", learner.mutable_target_actor());
-  take("target_critic", learner.mutable_target_critic());
   CopyAdam(find("actor"), learner.mutable_actor_optimizer(), path + ": actor");
-  CopyAdam(find("critic"), learner.mutable_critic_optimizer(), path + ": critic");
+  for (int k = 0; k < learner.critic_count(); ++k) {
+    take(CriticName(k), learner.mutable_critic(k));
+    take(TargetCriticName(k), learner.mutable_target_critic(k));
+    CopyAdam(find(CriticName(k)), learner.mutable_critic_optimizer(k), path + ": " + CriticName(k));
+  }
   auto loaded_normalizer = core::ObservationNormalizer::FromNetwork(find("normalizer").network);
   if (!loaded_normalizer.ok()) throw StartupError(path + ": " + loaded_normalizer.status().message());
   normalizer = std::move(loaded_normalizer).value();

@@ -29,6 +29,7 @@ void DdpgfdConfig::ValidateHyperparameters() const {
   if (target_period < 1) throw StartupError("learner.target_period: must be >= 1");
   if (!(tau >= 0.0f && tau <= 1.0f)) throw StartupError("learner.tau: must be in [0, 1]");
   if (!(bc_weight >= 0.0f && std::isfinite(bc_weight))) throw StartupError("learner.bc_weight: must be >= 0");
+  if (critics != 1 && critics != 2) throw StartupError("learner.critics: must be 1 or 2");
   if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
     throw StartupError("learner.kernels: " + problem);
   }
@@ -55,20 +56,27 @@ nn::MlpSpec DdpgfdLearner::CriticSpec(const DdpgfdConfig& c) {
   return spec;
 }
 
+DdpgfdLearner::Critic::Critic(const nn::MlpSpec& spec, uint64_t seed, float lr)
+    : net(spec, seed), target(net), adam(net.params().size(), {lr}) {}
+
 DdpgfdLearner::DdpgfdLearner(const DdpgfdConfig& config)
     : config_((config.Validate(), config)),
       actor_(ActorSpec(config_), DeriveSeed(config_.seed, "actor-init")),
-      critic_(CriticSpec(config_), DeriveSeed(config_.seed, "critic-init")),
       target_actor_(actor_),
-      target_critic_(critic_),
-      actor_adam_(actor_.params().size(), {config_.actor_lr}),
-      critic_adam_(critic_.params().size(), {config_.critic_lr}) {
+      actor_adam_(actor_.params().size(), {config_.actor_lr}) {
+  // Critic 0 keeps the one critic's seed: a 1-critic learner is what it was.
+  critics_.reserve(static_cast<size_t>(config_.critics));
+  critics_.emplace_back(CriticSpec(config_), DeriveSeed(config_.seed, "critic-init"), config_.critic_lr);
+  for (int k = 1; k < config_.critics; ++k) {
+    critics_.emplace_back(CriticSpec(config_), DeriveSeed(config_.seed, "critic-init-" + std::to_string(k)),
+                          config_.critic_lr);
+  }
   if (config_.kernels != "auto") nn::SelectKernels(config_.kernels);  // checked by Validate
 }
 
 void DdpgfdLearner::SyncTargets() {
   target_actor_.CopyFrom(actor_);
-  target_critic_.CopyFrom(critic_);
+  for (Critic& c : critics_) c.target.CopyFrom(c.net);
 }
 
 void DdpgfdLearner::Act(const float* obs, float* action) {
@@ -76,43 +84,35 @@ void DdpgfdLearner::Act(const float* obs, float* action) {
   for (int i = 0; i < config_.act_dim; ++i) action[i] = out(i, 0);
 }
 
-UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vector<double>* priorities,
-                                    bool update_actor) {
-  const int B = batch.size();
+void DdpgfdLearner::TargetValue(const nn::Matrix& s_next, nn::Vector& into) {
   const int obs = config_.obs_dim, act = config_.act_dim;
-  const float gamma = config_.gamma;
-  UpdateMetrics m;
-
-  // Targets. 1-step: R_1 = r + gamma Q'(s', pi'(s')), no bootstrap past a terminal s'.
-  target_in_.resize(obs + act, B);
-  target_in_.topRows(obs) = batch.s_next;
-  target_in_.bottomRows(act) = target_actor_.Forward(batch.s_next, target_actor_ws_);
-  target_q1_ = target_critic_.Forward(target_in_, target_critic_ws_).row(0).transpose();
-  target_q1_ = batch.r + gamma * (1.0f - batch.done.array()).matrix().cwiseProduct(target_q1_);
-  // n-step: R_n = sum_i gamma^i r_i + gamma^n Q'(s_n, pi'(s_n)), no bootstrap past a terminal.
-  if (config_.use_n_step) {
-    target_in_.topRows(obs) = batch.s_n;
-    target_in_.bottomRows(act) = target_actor_.Forward(batch.s_n, target_actor_ws_);
-    target_qn_ = target_critic_.Forward(target_in_, target_critic_ws_).row(0).transpose();
-    target_qn_ = batch.n_step_return +
-                 batch.gamma_n.cwiseProduct((1.0f - batch.n_step_done.array()).matrix()).cwiseProduct(target_qn_);
+  target_in_.resize(obs + act, s_next.cols());
+  target_in_.topRows(obs) = s_next;
+  target_in_.bottomRows(act) = target_actor_.Forward(s_next, target_actor_ws_);
+  into = critics_[0].target.Forward(target_in_, critics_[0].target_ws).row(0).transpose();
+  for (size_t k = 1; k < critics_.size(); ++k) {  // clipped double Q: the smaller estimate
+    target_k_ = critics_[k].target.Forward(target_in_, critics_[k].target_ws).row(0).transpose();
+    into = into.cwiseMin(target_k_);
   }
+}
 
-  // Critic: L = mean_i w_i [ delta1^2 + lambda1 * 0.5 deltan^2 ] + lambda2 * L2reg(Q)
-  // (L1 and Ln exactly as the paper writes them).
-  critic_in_.resize(obs + act, B);
-  critic_in_.topRows(obs) = batch.s;
-  critic_in_.bottomRows(act) = batch.a;
-  const nn::Matrix& q = critic_.Forward(critic_in_, critic_ws_);
-  q_stored_ = q.row(0).transpose();  // Q(s, a) at the stored actions: the Q filter's reference
-  td1_ = target_q1_ - q_stored_;     // delta_1 = R_1 - Q(s, a)
+// L = mean_i w_i [ delta1^2 + lambda1 * 0.5 deltan^2 ] + lambda2 * L2reg(Q)
+// (L1 and Ln exactly as the paper writes them), for critic k at [s; a] in
+// critic_in_.
+void DdpgfdLearner::CriticLoss(int k, const core::TransitionBatch& batch, UpdateMetrics& m) {
+  const int B = batch.size();
+  Critic& c = critics_[static_cast<size_t>(k)];
+  const nn::Matrix& q = c.net.Forward(critic_in_, c.ws);
+  if (k == 0) q_stored_ = q.row(0).transpose();  // Q(s, a) at the stored actions: the Q filter's reference
   dq_.resize(1, B);
   const float inv_b = 1.0f / static_cast<float>(B);
   double l1 = 0.0, ln = 0.0;
   for (int i = 0; i < B; ++i) {
     const float w = batch.weight[i];
-    l1 += w * td1_[i] * td1_[i];
-    float g = -2.0f * w * td1_[i];  // dL1/dQ
+    const float d1 = target_q1_[i] - q(0, i);  // delta_1 = R_1 - Q(s, a)
+    if (k == 0) td1_[i] = d1;
+    l1 += w * d1 * d1;
+    float g = -2.0f * w * d1;  // dL1/dQ
     if (config_.use_n_step) {
       const float dn = target_qn_[i] - q(0, i);
       ln += 0.5 * w * dn * dn;
@@ -120,43 +120,79 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
     }
     dq_(0, i) = g * inv_b;
   }
+  c.net.ZeroGrads();
+  c.net.Backward(dq_, c.ws, /*accumulate_params=*/true, /*input_grad=*/false);
+  c.net.AddL2Grad(config_.lambda2);
+  if (k != 0) return;
   m.l1 = l1 * inv_b;
   m.ln = ln * inv_b;
   m.mean_q = q.mean();
   m.mean_abs_td = td1_.cwiseAbs().mean();
+  m.critic_loss = m.l1 + config_.lambda1 * m.ln + config_.lambda2 * c.net.L2Norm2Half();
+}
+
+UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vector<double>* priorities,
+                                    bool update_actor) {
+  const int B = batch.size();
+  const int act = config_.act_dim;
+  UpdateMetrics m;
   m.demo_fraction = batch.is_demo.mean();
-  m.critic_loss = m.l1 + config_.lambda1 * m.ln + config_.lambda2 * critic_.L2Norm2Half();
-  critic_.ZeroGrads();
-  critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/true, /*input_grad=*/false);
-  critic_.AddL2Grad(config_.lambda2);
-  // For the priorities: grad_a Q(s_i, a_i) at the stored action, as the paper
-  // writes it -- one more backward pass of the critic at the same forward
-  // (output gradient 1 per item), before anything steps.
-  if (priorities != nullptr) {
-    dq_.setOnes();
-    critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/false);
-    grad_a_ = critic_ws_.input_grad.bottomRows(act);
+
+  // Targets. 1-step: R_1 = r + gamma Q'(s', pi'(s')), no bootstrap past a terminal s'.
+  TargetValue(batch.s_next, target_q1_);
+  target_q1_ = batch.r + config_.gamma * (1.0f - batch.done.array()).matrix().cwiseProduct(target_q1_);
+  // n-step: R_n = sum_i gamma^i r_i + gamma^n Q'(s_n, pi'(s_n)), no bootstrap past a terminal.
+  if (config_.use_n_step) {
+    TargetValue(batch.s_n, target_qn_);
+    target_qn_ = batch.n_step_return +
+                 batch.gamma_n.cwiseProduct((1.0f - batch.n_step_done.array()).matrix()).cwiseProduct(target_qn_);
   }
 
-  // Actor: L = -mean_i Q(s_i, pi(s_i)) + lambda2 L2reg(pi); the gradient flows
-  // through the critic's input (its parameters are not touched). Both losses
-  // use the parameters of this update's start; both networks then step.
+  // Critics, each on the same targets (the metrics are critic 0's).
+  critic_in_.resize(config_.obs_dim + act, B);
+  critic_in_.topRows(config_.obs_dim) = batch.s;
+  critic_in_.bottomRows(act) = batch.a;
+  td1_.resize(B);
+  for (int k = 0; k < critic_count(); ++k) CriticLoss(k, batch, m);
+  // For the priorities: grad_a Q(s_i, a_i) at the stored action, as the paper
+  // writes it -- one more backward pass of critic 0 at the same forward
+  // (output gradient 1 per item), before anything steps.
+  Critic& c0 = critics_[0];
+  if (priorities != nullptr) {
+    dq_.setOnes();
+    c0.net.Backward(dq_, c0.ws, /*accumulate_params=*/false);
+    grad_a_ = c0.ws.input_grad.bottomRows(act);
+  }
+
+  // Actor: L = -mean_i Q(s_i, pi(s_i)) + lambda2 L2reg(pi), Q the mean of the
+  // critics; the gradient flows through the critics' inputs (their parameters
+  // are not touched). Both losses use the parameters of this update's start;
+  // all networks then step.
   // Unweighted by the importance weights (a choice; the paper says only
   // "updates to the network are weighted"): the weights undo the sampling
   // bias of the critic's regression targets; the actor climbs Q on whatever
   // states the batch holds, and weighting it would mostly shrink its step on
   // the demonstrations, which ε_D makes the most sampled. Not measured.
   critic_in_.bottomRows(act) = actor_.Forward(batch.s, actor_ws_);
-  const nn::Matrix& q_pi = critic_.Forward(critic_in_, critic_ws_);
-  m.actor_loss = -q_pi.mean() + config_.lambda2 * actor_.L2Norm2Half();
-  dq_.setConstant(-inv_b);
-  critic_.Backward(dq_, critic_ws_, /*accumulate_params=*/false);
-  dpi_ = critic_ws_.input_grad.bottomRows(act);  // dL/da = -grad_a Q / B
-  if (config_.bc_weight > 0.0f) AddBehaviourCloning(batch, q_pi, m);
+  const float share = 1.0f / static_cast<float>(critic_count());
+  m.actor_loss = config_.lambda2 * actor_.L2Norm2Half();
+  for (int k = critic_count() - 1; k >= 0; --k) {  // critic 0 last: its Q(s, pi(s)) is the Q filter's
+    Critic& c = critics_[static_cast<size_t>(k)];
+    const nn::Matrix& q_pi = c.net.Forward(critic_in_, c.ws);
+    m.actor_loss -= share * q_pi.mean();
+    dq_.setConstant(-share / static_cast<float>(B));
+    c.net.Backward(dq_, c.ws, /*accumulate_params=*/false);
+    if (k == critic_count() - 1) {
+      dpi_ = c.ws.input_grad.bottomRows(act);  // dL/da = -grad_a Q / B
+    } else {
+      dpi_ += c.ws.input_grad.bottomRows(act);
+    }
+  }
+  if (config_.bc_weight > 0.0f) AddBehaviourCloning(batch, c0.ws.post.back(), m);
   actor_.ZeroGrads();
   actor_.Backward(dpi_, actor_ws_, /*accumulate_params=*/true, /*input_grad=*/false);
   actor_.AddL2Grad(config_.lambda2);
-  critic_adam_.Step(critic_.params(), critic_.grads());
+  for (Critic& c : critics_) c.adam.Step(c.net.params(), c.net.grads());
   if (update_actor) actor_adam_.Step(actor_.params(), actor_.grads());
 
   // Priorities: p_i = delta_1^2 + lambda3 |grad_a Q(s_i, a_i)|^2 + eps (+ eps_D).
@@ -173,10 +209,9 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
   ++updates_;
   if (config_.tau > 0.0f) {
     target_actor_.SoftUpdateFrom(actor_, config_.tau);
-    target_critic_.SoftUpdateFrom(critic_, config_.tau);
+    for (Critic& c : critics_) c.target.SoftUpdateFrom(c.net, config_.tau);
   } else if (updates_ % config_.target_period == 0) {
-    target_actor_.CopyFrom(actor_);
-    target_critic_.CopyFrom(critic_);
+    SyncTargets();
   }
   return m;
 }

@@ -38,6 +38,13 @@ struct DdpgfdConfig {
   // 0 (off) is DDPGfD as the paper has it; docs/RESULTS.md measures it.
   float bc_weight = 0.0f;
   bool q_filter = true;
+  // Not the paper's: 2 critics (clipped double Q, Fujimoto et al. 2018, TD3),
+  // each initialised on its own and trained on the same targets, the targets
+  // bootstrapping from the smaller of the two target critics'
+  // Q'(s', pi'(s')); the actor climbs their mean. 1 (the paper's) or 2.
+  // Against the over-estimate the max over actions feeds back into the
+  // bootstrap; docs/RESULTS.md measures it.
+  int critics = 1;
   // The network kernels' x86-64 level (nn/isa_kernels.h): a level's name
   // (tests compare levels), or "auto": the process's choice, which is the
   // widest this CPU runs unless something selected another. Process-wide: the
@@ -89,20 +96,23 @@ class DdpgfdLearner {
   // pi(s) for one observation.
   void Act(const float* obs, float* action);
 
+  // Critic k of config().critics (k = 0: the one the priorities, mean_q and
+  // the Q filter use).
   const nn::Mlp& actor() const { return actor_; }
-  const nn::Mlp& critic() const { return critic_; }
+  const nn::Mlp& critic(int k = 0) const { return critics_[static_cast<size_t>(k)].net; }
   nn::Mlp& mutable_actor() { return actor_; }
-  nn::Mlp& mutable_critic() { return critic_; }
+  nn::Mlp& mutable_critic(int k = 0) { return critics_[static_cast<size_t>(k)].net; }
   const nn::Mlp& target_actor() const { return target_actor_; }
-  const nn::Mlp& target_critic() const { return target_critic_; }
+  const nn::Mlp& target_critic(int k = 0) const { return critics_[static_cast<size_t>(k)].target; }
   const nn::Adam& actor_optimizer() const { return actor_adam_; }
-  const nn::Adam& critic_optimizer() const { return critic_adam_; }
+  const nn::Adam& critic_optimizer(int k = 0) const { return critics_[static_cast<size_t>(k)].adam; }
+  int critic_count() const { return static_cast<int>(critics_.size()); }
   int64_t updates() const { return updates_; }
   // Restoring a checkpoint.
   nn::Mlp& mutable_target_actor() { return target_actor_; }
-  nn::Mlp& mutable_target_critic() { return target_critic_; }
+  nn::Mlp& mutable_target_critic(int k = 0) { return critics_[static_cast<size_t>(k)].target; }
   nn::Adam& mutable_actor_optimizer() { return actor_adam_; }
-  nn::Adam& mutable_critic_optimizer() { return critic_adam_; }
+  nn::Adam& mutable_critic_optimizer(int k = 0) { return critics_[static_cast<size_t>(k)].adam; }
   void set_updates(int64_t updates) { updates_ = updates; }
   const DdpgfdConfig& config() const { return config_; }
 
@@ -111,16 +121,29 @@ class DdpgfdLearner {
   static nn::MlpSpec CriticSpec(const DdpgfdConfig& c);
 
  private:
+  // One critic, its target network, its optimiser and their workspaces.
+  struct Critic {
+    Critic(const nn::MlpSpec& spec, uint64_t seed, float lr);
+    nn::Mlp net, target;
+    nn::Adam adam;
+    nn::MlpWorkspace ws, target_ws;
+  };
+  // The bootstrap value at s_next: min over the target critics of Q'(s_next, a_next).
+  void TargetValue(const nn::Matrix& s_next, nn::Vector& into);
+  // Critic k's loss on this update's targets: gradients into its grads (L2
+  // included); k = 0 also keeps delta_1 and Q(s, a) and fills the metrics.
+  void CriticLoss(int k, const core::TransitionBatch& batch, UpdateMetrics& m);
   void AddBehaviourCloning(const core::TransitionBatch& batch, const nn::Matrix& q_pi, UpdateMetrics& m);
 
   DdpgfdConfig config_;
-  nn::Mlp actor_, critic_, target_actor_, target_critic_;
-  nn::Adam actor_adam_, critic_adam_;
+  nn::Mlp actor_, target_actor_;
+  std::vector<Critic> critics_;
+  nn::Adam actor_adam_;
   int64_t updates_ = 0;
   // Workspaces: reused every update, so steady-state updates allocate nothing.
-  nn::MlpWorkspace actor_ws_, critic_ws_, target_actor_ws_, target_critic_ws_, act_ws_;
+  nn::MlpWorkspace actor_ws_, target_actor_ws_, act_ws_;
   nn::Matrix critic_in_, target_in_, dq_, dpi_, grad_a_;
-  nn::Vector target_q1_, target_qn_, td1_, tdn_, q_stored_;
+  nn::Vector target_q1_, target_qn_, target_k_, td1_, q_stored_;
 };
 
 }  // namespace ddpgfd::learner

@@ -135,6 +135,7 @@ ddpgfd_add_test(transition_message_test SOURCES msgs/transition_message_test.cc 
 ddpgfd_add_test(robot_bus_auth_test SOURCES msgs/robot_bus_auth_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(robot_bus_messages_test SOURCES msgs/robot_bus_messages_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(ddpgfd_update_test SOURCES learner/ddpgfd_update_test.cc DEPS ddpgfd::learner)
+ddpgfd_add_test(learner_checkpoint_test SOURCES learner/checkpoint_test.cc DEPS ddpgfd::learner_service)
 # Under the interposed allocation counter (glibc has no malloc hooks).
 ddpgfd_add_test(update_allocations_test SOURCES learner/update_allocations_test.cc DEPS ddpgfd::learner ddpgfd::common)
 set_tests_properties(update_allocations_test PROPERTIES ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:ddpgfd_malloc_counter>")

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -210,6 +211,76 @@ TEST(DdpgfdUpdate, BehaviourCloningOnTheDemonstrationsTheQFilterKeeps) {
   }
 }
 
+// Two critics (not the paper's; DdpgfdConfig::critics): critic 0 as above,
+// critic 1 Q_1(s, a) = 2 s + 0.5 a - 1. Both regress on the same targets,
+// which bootstrap from the smaller target critic:
+//   item 0, s' = 2, pi = tanh(1.1) = 0.8005: Q_0 = 4.101, Q_1 = 3.400 -> Q_1;
+//           s_n = 3, pi = tanh(1.6) = 0.9217: Q_0 = 5.343, Q_1 = 5.461 -> Q_0;
+//   item 1 is terminal in both returns.
+// The actor climbs the mean (Q_0 + Q_1) / 2: d/d(pre-tanh) = -(2 + 0.5)/2 (1 - pi^2) / B.
+// The priorities are critic 0's.
+TEST(DdpgfdUpdate, TwoCriticsBootstrapFromTheSmallerTargetAndTheActorClimbsTheirMean) {
+  constexpr double kV1 = 2.0, kV2 = 0.5, kD = -1.0;
+  auto Q1 = [&](double s, double a) { return kV1 * s + kV2 * a + kD; };
+  DdpgfdConfig c = HandConfig();
+  c.critics = 2;
+  DdpgfdLearner learner(c);
+  ASSERT_EQ(learner.critic_count(), 2);
+  EXPECT_NE(learner.critic(0).params(), learner.critic(1).params()) << "each critic is initialised on its own";
+  learner.mutable_actor().params() << static_cast<float>(kU), static_cast<float>(kC);
+  learner.mutable_critic(0).params() << static_cast<float>(kW1), static_cast<float>(kW2), static_cast<float>(kB);
+  learner.mutable_critic(1).params() << static_cast<float>(kV1), static_cast<float>(kV2), static_cast<float>(kD);
+  learner.SyncTargets();
+  std::vector<double> priorities;
+  const UpdateMetrics m = learner.Update(HandBatch(), &priorities);
+
+  const double gamma = 0.9, s[] = {1, -1}, a[] = {0.2, -0.4}, r[] = {0, 10}, s1[] = {2, 0}, done[] = {0, 1},
+               rn[] = {0.5, 10}, sn[] = {3, 0}, gn[] = {0.5, 0.25}, nd[] = {0, 1}, w[] = {1, 0.5}, demo[] = {1, 0};
+  double g0[3] = {0, 0, 0}, g1[3] = {0, 0, 0}, actor_q = 0, du = 0, dc = 0, l1 = 0, td0[2];
+  for (int i = 0; i < 2; ++i) {
+    const double y1 = r[i] + gamma * (1 - done[i]) * std::min(Q(s1[i], Pi(s1[i])), Q1(s1[i], Pi(s1[i])));
+    const double yn = rn[i] + gn[i] * (1 - nd[i]) * std::min(Q(sn[i], Pi(sn[i])), Q1(sn[i], Pi(sn[i])));
+    const double q0 = Q(s[i], a[i]), q1 = Q1(s[i], a[i]);
+    td0[i] = y1 - q0;
+    l1 += w[i] * td0[i] * td0[i] / 2;
+    const double dq0 = (-2 * w[i] * (y1 - q0) - w[i] * (yn - q0)) / 2;
+    const double dq1 = (-2 * w[i] * (y1 - q1) - w[i] * (yn - q1)) / 2;
+    const double in[3] = {s[i], a[i], 1.0};
+    for (int j = 0; j < 3; ++j) {
+      g0[j] += dq0 * in[j];
+      g1[j] += dq1 * in[j];
+    }
+    actor_q += (Q(s[i], Pi(s[i])) + Q1(s[i], Pi(s[i]))) / 2 / 2;
+    const double dpi = -(kW2 + kV2) / 2 / 2 * (1 - Pi(s[i]) * Pi(s[i]));
+    du += dpi * s[i];
+    dc += dpi;
+  }
+  // Item 0's 1-step target by hand: 0.9 * 3.400 = 3.060 (critic 1's), not 0.9 * 4.101.
+  EXPECT_NEAR(td0[0], 3.0603 - Q(1, 0.2), 1e-3);
+  EXPECT_NEAR(m.l1, l1, 1e-4);
+  EXPECT_NEAR(m.actor_loss, -actor_q + 0.01 * 0.5 * kU * kU, 1e-5);
+  const auto& gc0 = learner.mutable_critic(0).grads();
+  EXPECT_NEAR(gc0[0], g0[0] + 0.01 * kW1, 1e-4);
+  EXPECT_NEAR(gc0[1], g0[1] + 0.01 * kW2, 1e-4);
+  EXPECT_NEAR(gc0[2], g0[2], 1e-4);
+  const auto& gc1 = learner.mutable_critic(1).grads();
+  EXPECT_NEAR(gc1[0], g1[0] + 0.01 * kV1, 1e-4);
+  EXPECT_NEAR(gc1[1], g1[1] + 0.01 * kV2, 1e-4);
+  EXPECT_NEAR(gc1[2], g1[2], 1e-4);
+  const auto& ga = learner.mutable_actor().grads();
+  EXPECT_NEAR(ga[0], du + 0.01 * kU, 1e-5);
+  EXPECT_NEAR(ga[1], dc, 1e-5);
+  ASSERT_EQ(priorities.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(priorities[static_cast<size_t>(i)], td0[i] * td0[i] + kW2 * kW2 + 1e-3 + 0.1 * demo[i], 1e-3) << i;
+  }
+  // Both targets follow their own critic on schedule (N' = 2).
+  learner.Update(HandBatch(), nullptr);
+  EXPECT_EQ(learner.target_critic(0).params(), learner.critic(0).params());
+  EXPECT_EQ(learner.target_critic(1).params(), learner.critic(1).params());
+  EXPECT_NE(learner.critic(0).params(), learner.critic(1).params());
+}
+
 TEST(DdpgfdUpdate, TargetsReplacedEveryNPrimeUpdates) {
   DdpgfdLearner learner(HandConfig());  // N' = 2
   SetHandParams(learner);
@@ -313,6 +384,16 @@ TEST(DdpgfdConfig, BadValuesNameTheField) {
     FAIL();
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("learner.bc_weight"), std::string::npos);
+  }
+  for (const int critics : {0, 3}) {
+    c = HandConfig();
+    c.critics = critics;
+    try {
+      c.Validate();
+      FAIL() << critics;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("learner.critics"), std::string::npos);
+    }
   }
 }
 

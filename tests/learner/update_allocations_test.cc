@@ -16,6 +16,7 @@ struct Shape {
   int width, batch;
   bool layer_norm;
   float bc_weight = 0.0f;  // > 0: with the behaviour-cloning term (DdpgfdConfig::bc_weight)
+  int critics = 1;         // 2: clipped double Q (DdpgfdConfig::critics)
 };
 
 core::TransitionBatch RandomBatch(int obs, int act, int batch, uint64_t seed) {
@@ -59,6 +60,7 @@ TEST_P(UpdateAllocations, NoneAfterTheFirstUpdate) {
   c.actor_hidden = c.critic_hidden = {shape.width, shape.width};
   c.critic_layer_norm = shape.layer_norm;
   c.bc_weight = shape.bc_weight;
+  c.critics = shape.critics;
   c.tau = 0.0f;
   c.target_period = 3;  // target copies within the counted updates too
   DdpgfdLearner learner(c);
@@ -75,6 +77,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, UpdateAllocations,
                          ::testing::Values(Shape{"training config: 64x64, batch 64, layer norm", 64, 64, true},
                                            Shape{"64x64, batch 64, no layer norm", 64, 64, false},
                                            Shape{"training config + behaviour cloning (Q filter)", 64, 64, true, 1.0f},
+                                           Shape{"training config + two critics + behaviour cloning", 64, 64, true, 1.0f, 2},
                                            Shape{"256x256, batch 256, layer norm", 256, 256, true},
                                            Shape{"256x256, batch 256, no layer norm", 256, 256, false}),
                          [](const ::testing::TestParamInfo<Shape>& p) { return "Shape" + std::to_string(p.index); });

@@ -273,6 +273,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                         "--learner.target_period", std::to_string(c.learner.target_period),
                                         "--learner.tau", Str(c.learner.tau), "--learner.bc_weight", Str(c.learner.bc_weight),
                                         "--learner.q_filter", c.learner.q_filter ? "true" : "false",
+                                        "--learner.critics", std::to_string(c.learner.critics),
                                         "--learner.critic_layer_norm", c.learner.critic_layer_norm ? "true" : "false",
                                         "--learner.kernels", c.learner.kernels, "--hidden"};
   for (int32_t width : c.hidden) learner_args.push_back(std::to_string(width));
