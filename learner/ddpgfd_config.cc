@@ -15,6 +15,8 @@ void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
   r.Add("learner.tau", &c.tau, "soft target update rate (0: hard every N')");
   r.Add("learner.bc_weight", &c.bc_weight,
         "not the paper's: weight of a behaviour-cloning loss on the demonstrations in the actor's loss (0: off)");
+  r.Add("learner.bc_halflife", &c.bc_halflife,
+        "with bc_weight: updates over which its weight halves (0: constant)");
   r.Add("learner.q_filter", &c.q_filter,
         "with bc_weight: clone a demonstration only where Q(s, a_demo) > Q(s, pi(s)) (Nair et al. 2018)");
   r.Add("learner.critics", &c.critics,

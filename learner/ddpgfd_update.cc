@@ -29,6 +29,7 @@ void DdpgfdConfig::ValidateHyperparameters() const {
   if (target_period < 1) throw StartupError("learner.target_period: must be >= 1");
   if (!(tau >= 0.0f && tau <= 1.0f)) throw StartupError("learner.tau: must be in [0, 1]");
   if (!(bc_weight >= 0.0f && std::isfinite(bc_weight))) throw StartupError("learner.bc_weight: must be >= 0");
+  if (!(bc_halflife >= 0.0 && std::isfinite(bc_halflife))) throw StartupError("learner.bc_halflife: must be >= 0");
   if (critics != 1 && critics != 2) throw StartupError("learner.critics: must be 1 or 2");
   if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
     throw StartupError("learner.kernels: " + problem);
@@ -162,6 +163,7 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
     dq_.setOnes();
     c0.net.Backward(dq_, c0.ws, /*accumulate_params=*/false);
     grad_a_ = c0.ws.input_grad.bottomRows(act);
+    m.mean_grad_a = grad_a_.colwise().norm().mean();
   }
 
   // Actor: L = -mean_i Q(s_i, pi(s_i)) + lambda2 L2reg(pi), Q the mean of the
@@ -218,11 +220,15 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
 
 // Not the paper's (DdpgfdConfig::bc_weight): L_BC = (1/B) sum_{i demo, kept}
 // |pi(s_i) - a_i|^2, kept where Q(s_i, a_i) > Q(s_i, pi(s_i)) under the Q
-// filter; its gradient 2 bc_weight (pi(s_i) - a_i) / B joins dL/da.
+// filter; its gradient 2 W (pi(s_i) - a_i) / B joins dL/da, W = bc_weight, or
+// bc_weight 2^(-updates / bc_halflife) with a half-life.
 void DdpgfdLearner::AddBehaviourCloning(const core::TransitionBatch& batch, const nn::Matrix& q_pi, UpdateMetrics& m) {
   const int B = batch.size();
   const nn::Matrix& pi = actor_ws_.post.back();  // this update's pi(s), from the forward above
-  const float scale = 2.0f * config_.bc_weight / static_cast<float>(B);
+  m.bc_weight = config_.bc_halflife > 0.0
+                    ? config_.bc_weight * std::exp2(-static_cast<double>(updates_) / config_.bc_halflife)
+                    : config_.bc_weight;
+  const auto scale = static_cast<float>(2.0 * m.bc_weight / B);
   double bc = 0.0;
   int demos = 0, kept = 0;
   for (int i = 0; i < B; ++i) {
@@ -235,7 +241,7 @@ void DdpgfdLearner::AddBehaviourCloning(const core::TransitionBatch& batch, cons
   }
   m.bc_loss = bc / B;
   m.bc_kept = demos > 0 ? static_cast<double>(kept) / demos : 0.0;
-  m.actor_loss += config_.bc_weight * m.bc_loss;
+  m.actor_loss += m.bc_weight * m.bc_loss;
 }
 
 double DdpgfdLearner::BehaviourCloningStep(const core::TransitionBatch& batch) {

@@ -38,6 +38,10 @@ struct DdpgfdConfig {
   // 0 (off) is DDPGfD as the paper has it; docs/RESULTS.md measures it.
   float bc_weight = 0.0f;
   bool q_filter = true;
+  // > 0: the weight halves every bc_halflife updates (bc_weight 2^(-updates /
+  // bc_halflife)), imitation first and the critic's gradient taking over, as
+  // DAPG (Rajeswaran et al. 2018) decays its demonstration term. 0: constant.
+  double bc_halflife = 0.0;
   // Not the paper's: 2 critics (clipped double Q, Fujimoto et al. 2018, TD3),
   // each initialised on its own and trained on the same targets, the targets
   // bootstrapping from the smaller of the two target critics'
@@ -63,11 +67,13 @@ struct DdpgfdConfig {
 struct UpdateMetrics {
   double critic_loss = 0;   // L1 + lambda1 Ln + lambda2 L2reg (IS-weighted batch means)
   double l1 = 0, ln = 0;
-  double actor_loss = 0;    // -mean Q(s, pi(s)) + bc_weight bc_loss + lambda2 L2reg
+  double actor_loss = 0;    // -mean Q(s, pi(s)) + bc_weight bc_loss + lambda2 L2reg (this update's bc_weight)
   double bc_loss = 0;       // (1/B) sum over the demonstrations the filter kept of |pi(s) - a|^2
   double bc_kept = 0;       // share of the batch's demonstrations the Q filter kept (1 without it)
+  double bc_weight = 0;     // the weight this update used (bc_weight, decayed by bc_halflife)
   double mean_q = 0;        // mean Q(s, a)
   double mean_abs_td = 0;   // mean |delta_1|
+  double mean_grad_a = 0;   // mean |grad_a Q(s, a)| at the stored actions (only when priorities are asked for)
   double demo_fraction = 0; // share of demonstrations in the batch
 };
 

@@ -101,6 +101,7 @@ TEST(DdpgfdUpdate, HandComputedLossesGradientsAndPriorities) {
   EXPECT_NEAR(m.mean_abs_td, abs_td, 1e-5);
   EXPECT_NEAR(m.mean_q, mean_q, 1e-5);
   EXPECT_DOUBLE_EQ(m.demo_fraction, 0.5);
+  EXPECT_NEAR(m.mean_grad_a, kW2, 1e-5);  // |grad_a Q| = w2 everywhere on the linear critic
   // Gradients of this update (Adam leaves them in grads()).
   const auto& gc = learner.mutable_critic().grads();
   EXPECT_NEAR(gc[0], dw1 + 0.01 * kW1, 1e-4);
@@ -144,7 +145,7 @@ TEST(DdpgfdUpdate, PriorityTakesTheActionGradientAtTheStoredAction) {
   b.is_demo << 1.0f, 0.0f;
   b.weight << 1.0f, 1.0f;
   std::vector<double> priorities;
-  learner.Update(b, &priorities);
+  const UpdateMetrics m = learner.Update(b, &priorities);
   // Item 0: s = 1, a = -0.8: pre = 1 - 1.6 = -0.6 < 0, so Q = 0 and grad_a Q = 0
   //   (at pi(1) = tanh(0.6) = 0.537 the unit is on: it would be 6).
   //   p = (1 - 0)^2 + 0 + 1e-3 + 0.1 (a demonstration) = 1.101.
@@ -154,6 +155,7 @@ TEST(DdpgfdUpdate, PriorityTakesTheActionGradientAtTheStoredAction) {
   ASSERT_EQ(priorities.size(), 2u);
   EXPECT_NEAR(priorities[0], 1.101, 1e-4);
   EXPECT_NEAR(priorities[1], 39.241, 1e-4);
+  EXPECT_NEAR(m.mean_grad_a, (0.0 + 6.0) / 2, 1e-5);
 }
 
 // The behaviour-cloning term (not the paper's; DdpgfdConfig::bc_weight) on
@@ -209,6 +211,34 @@ TEST(DdpgfdUpdate, BehaviourCloningOnTheDemonstrationsTheQFilterKeeps) {
     // By hand: filter on, (0.537 - 0.9)^2 / 3 = 0.0439; off, + (-0.380 + 0.9)^2 / 3 = 0.1340.
     EXPECT_NEAR(m.bc_loss, filter ? 0.0439 : 0.1340, 1e-4) << filter;
   }
+}
+
+// With a half-life the behaviour-cloning weight halves every bc_halflife
+// updates: at update k (k updates done before it) W = bc_weight 2^(-k / h).
+// Update 3 of a learner with bc_weight 0.5, h = 1, from the hand parameters,
+// has the gradients of a constant bc_weight 0.125 learner's first update.
+TEST(DdpgfdUpdate, BehaviourCloningWeightHalvesEveryHalfLife) {
+  DdpgfdConfig decaying = HandConfig();
+  decaying.bc_weight = 0.5f;
+  decaying.bc_halflife = 1.0;
+  decaying.q_filter = false;
+  decaying.target_period = 1000;
+  DdpgfdConfig constant = decaying;
+  constant.bc_weight = 0.125f;
+  constant.bc_halflife = 0.0;
+  DdpgfdLearner a(decaying), b(constant);
+  SetHandParams(a);
+  const auto batch = HandBatch();
+  EXPECT_DOUBLE_EQ(a.Update(batch, nullptr).bc_weight, 0.5);
+  EXPECT_DOUBLE_EQ(a.Update(batch, nullptr).bc_weight, 0.25);
+  SetHandParams(a);  // the same parameters as b's: only the weight differs
+  SetHandParams(b);
+  const UpdateMetrics ma = a.Update(batch, nullptr), mb = b.Update(batch, nullptr);
+  EXPECT_DOUBLE_EQ(ma.bc_weight, 0.125);
+  EXPECT_DOUBLE_EQ(mb.bc_weight, 0.125);
+  EXPECT_GT(ma.bc_loss, 0.0);
+  EXPECT_EQ(a.mutable_actor().grads(), b.mutable_actor().grads());
+  EXPECT_DOUBLE_EQ(ma.actor_loss, mb.actor_loss);
 }
 
 // Two critics (not the paper's; DdpgfdConfig::critics): critic 0 as above,
@@ -384,6 +414,14 @@ TEST(DdpgfdConfig, BadValuesNameTheField) {
     FAIL();
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("learner.bc_weight"), std::string::npos);
+  }
+  c = HandConfig();
+  c.bc_halflife = -1.0;
+  try {
+    c.Validate();
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("learner.bc_halflife"), std::string::npos);
   }
   for (const int critics : {0, 3}) {
     c = HandConfig();

@@ -272,6 +272,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                         "--learner.eps", Str(c.learner.eps), "--learner.eps_demo", Str(c.learner.eps_demo),
                                         "--learner.target_period", std::to_string(c.learner.target_period),
                                         "--learner.tau", Str(c.learner.tau), "--learner.bc_weight", Str(c.learner.bc_weight),
+                                        "--learner.bc_halflife", Str(c.learner.bc_halflife),
                                         "--learner.q_filter", c.learner.q_filter ? "true" : "false",
                                         "--learner.critics", std::to_string(c.learner.critics),
                                         "--learner.critic_layer_norm", c.learner.critic_layer_norm ? "true" : "false",

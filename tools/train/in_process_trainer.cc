@@ -118,14 +118,16 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
     p.env_step = step;
     result.curve.push_back(p);
     if (progress) {
-      char line[200];
+      char line[240];
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      // The last update's metrics: Q(s, a), |delta_1|, |grad_a Q| at the stored
+      // actions, -actor loss (~ Q(s, pi(s))), the behaviour-cloning loss (0 when off).
       std::snprintf(line, sizeof(line),
                     "step %6ld/%ld  updates %7ld  success %5.1f%%  return %6.2f  shaped %.3f  Q %.2f  |td| %.3f  "
-                    "demos %.2f  %.0fs",
+                    "|dQ/da| %.2f  -L_actor %.2f  bc %.4f  demos %.2f  %.0fs",
                     static_cast<long>(step), static_cast<long>(c.env_steps), static_cast<long>(learner.updates()),
                     100.0 * p.success_rate, p.mean_return, p.mean_shaped, last.mean_q, last.mean_abs_td,
-                    last.demo_fraction, elapsed);
+                    last.mean_grad_a, -last.actor_loss, last.bc_loss, last.demo_fraction, elapsed);
       progress(line);
     }
   };
