@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "nn/isa_kernels.h"
@@ -398,41 +399,29 @@ TEST(DdpgfdUpdate, TheSameBitsWhereverTheHeapPutsTheLearner) {
   nn::SelectKernels("auto");
 }
 
-TEST(DdpgfdConfig, BadValuesNameTheField) {
+// The message of Validate() for HandConfig() with one field changed ("" if it passes).
+template <typename Edit>
+std::string ValidationError(Edit edit) {
   DdpgfdConfig c = HandConfig();
-  c.gamma = 1.5f;
+  edit(c);
   try {
     c.Validate();
-    FAIL();
   } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("learner.gamma"), std::string::npos);
+    return e.what();
   }
-  c = HandConfig();
-  c.bc_weight = -0.1f;
-  try {
-    c.Validate();
-    FAIL();
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("learner.bc_weight"), std::string::npos);
-  }
-  c = HandConfig();
-  c.bc_halflife = -1.0;
-  try {
-    c.Validate();
-    FAIL();
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("learner.bc_halflife"), std::string::npos);
-  }
+  return "";
+}
+
+TEST(DdpgfdConfig, BadValuesNameTheField) {
+  EXPECT_NE(ValidationError([](DdpgfdConfig& c) { c.gamma = 1.5f; }).find("learner.gamma"), std::string::npos);
+  EXPECT_NE(ValidationError([](DdpgfdConfig& c) { c.bc_weight = -0.1f; }).find("learner.bc_weight"), std::string::npos);
+  EXPECT_NE(ValidationError([](DdpgfdConfig& c) { c.bc_halflife = -1.0; }).find("learner.bc_halflife"),
+            std::string::npos);
   for (const int critics : {0, 3}) {
-    c = HandConfig();
-    c.critics = critics;
-    try {
-      c.Validate();
-      FAIL() << critics;
-    } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find("learner.critics"), std::string::npos);
-    }
+    EXPECT_NE(ValidationError([&](DdpgfdConfig& c) { c.critics = critics; }).find("learner.critics"), std::string::npos)
+        << critics;
   }
+  EXPECT_EQ(ValidationError([](DdpgfdConfig& c) { c.critics = 2; }), "");
 }
 
 }  // namespace
