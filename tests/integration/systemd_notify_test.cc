@@ -11,6 +11,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -179,8 +180,16 @@ TEST_F(SystemdNotify, ReadyOnlyWhenServingWatchdogWhileRunningStoppingAtTheEnd) 
   EXPECT_GE(Count(learner_socket.During(2000), "WATCHDOG=1"), 2) << "pings did not resume after SIGCONT";
 
   learner->Signal(SIGTERM);
+  // Next, not During: During drops what arrived before it starts, and the
+  // learner may stop and say so (within ~3 ms) before this thread gets there.
   bool stopping = false;
-  for (const auto& m : learner_socket.During(5000)) stopping = stopping || m.find("STOPPING=1") != std::string::npos;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!stopping && std::chrono::steady_clock::now() < deadline) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto m = learner_socket.Next(std::max<int64_t>(left.count(), 1));
+    if (!m) break;
+    stopping = m->find("STOPPING=1") != std::string::npos;
+  }
   EXPECT_TRUE(stopping) << "no STOPPING=1 at SIGTERM";
   EXPECT_EQ(learner->Wait(20000), 0);
   replay->Signal(SIGTERM);
