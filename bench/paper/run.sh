@@ -15,10 +15,12 @@
 # Demonstrations: DIR/demos/T-100.lcmlog, 100 scripted ones per task (`ddpgfd demos --seed 7`),
 # recorded once; DIR/demos/clip-N.lcmlog their first N (bench/paper/demolog.py says why a
 # prefix and not `--demos N`); DIR/demos/T-100.json their steps and shaped reward at success.
-# Settings: none passed. `--task T` brings the per-task defaults (tools/train/task_defaults.cc:
-# gamma 0.9, eps_D 1.0, critic layer norm, the run's env steps, a curve point every 2,500) and 40
-# updates per env step; --env-steps / --eval-every are passed only when given here, and any
-# other flag goes to every run as given (it overrides those defaults, so only for trials).
+# Settings: the paper's method, pinned: `--learner.bc_weight 0` (peg's own default adds a
+# decaying behaviour-cloning term, which is not the paper's) and 100,000 env steps on every task
+# (peg's default run is 40,000); the rest from `--task T`'s defaults (tools/train/task_defaults.cc:
+# gamma 0.9, eps_D 1.0, critic layer norm, a curve point every 2,500) and 40 updates per env
+# step. --env-steps / --eval-every given here replace those, and any other flag goes to every
+# run as given, after the pins (it overrides them, so only for trials).
 # Resumable: a run whose summary.json is in DIR is not run again, so a stopped invocation is
 # continued by the same command with the same --out, and --tasks / --methods subsets can be run
 # one after another into one DIR; the aggregate covers every run in DIR. --jobs runs at a time
@@ -34,7 +36,8 @@ seeds="1 2 3"
 demo_counts="1 2 3 5 10 100"
 out="bench/results/paper-$(date -u +%Y%m%dT%H%M%SZ)"
 jobs=$(nproc)
-given=()  # --env-steps / --eval-every, only when given
+given=()  # --eval-every, only when given
+env_steps=100000
 extra=()
 while (($#)); do
   case "$1" in
@@ -44,7 +47,8 @@ while (($#)); do
     --demo-counts) demo_counts="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
-    --env-steps|--eval-every) given+=("$1" "$2"); shift 2 ;;
+    --env-steps) env_steps="$2"; shift 2 ;;
+    --eval-every) given+=("$1" "$2"); shift 2 ;;
     *) extra+=("$1"); shift ;;
   esac
 done
@@ -132,5 +136,5 @@ printf '%s\n' "${runs[@]}" | xargs -d '\n' -P "$jobs" -I{} bash -c '
   else
     echo "paper: $name failed (see $3/$name.log)" >&2
   fi
-' _ {} "$ddpgfd" "$out" "${given[@]}" "${extra[@]}"
+' _ {} "$ddpgfd" "$out" --learner.bc_weight 0 --env-steps "$env_steps" "${given[@]}" "${extra[@]}"
 python3 "$here/aggregate.py" "$out"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# bench/robot_learning/run.sh BUILD_DIR [--minutes M] [--demos N] [--seed S] [--out DIR]
+# bench/robot_learning/run.sh BUILD_DIR [--minutes M] [--demos N] [--seed S] [--out DIR] [TRAIN FLAGS]
 # Learning on the twin in real time (bench/run robot-learning): N demonstrations
 # recorded on the MuJoCo twin through the safety gate (`ddpgfd demos --robot`),
 # then `ddpgfd train --robot` -- driver (twin), gate, replay server, learner and
@@ -11,17 +11,19 @@
 # network namespace (bench/run does); needs root for SCHED_FIFO; nothing else
 # (no build) may run meanwhile: a stalled real-time loop faults the gate.
 # Last line of stdout: JSON with robot_minutes_to_90 (null if never),
-# final_success, gate_faults and the run's figures.
+# final_success, gate_faults and the run's figures. Any other argument goes to
+# `ddpgfd train --robot` after the script's own flags (so it wins), e.g.
+# --learner.bc_weight 0 for the paper's DDPGfD instead of peg's default.
 set -euo pipefail
 build="$1"; shift
-minutes=60; demos=100; seed=1; out=""
+minutes=60; demos=100; seed=1; out=""; extra=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --minutes) minutes="$2"; shift 2 ;;
     --demos) demos="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
-    *) echo "robot_learning: unknown argument $1" >&2; exit 2 ;;
+    *) extra+=("$1"); shift ;;
   esac
 done
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -56,8 +58,7 @@ fi
 # 2. Learning on the twin in real time.
 "$ddpgfd" train --robot --task peg --reward sparse --demos "$out/demos.lcmlog" --key-file "$keys" --seed "$seed" \
   --updates-per-step 40 --robot-minutes "$minutes" --env-steps 100000000 --auto-clear --no-evaluator \
-  --final-eval-episodes 50 --learner.gamma 0.9 --learner.eps_demo 1.0 --learner.critic_layer_norm true \
-  --out "$out/train" > "$out/train.log" 2>&1
+  --final-eval-episodes 50 --out "$out/train" "${extra[@]}" > "$out/train.log" 2>&1
 
 python3 - "$out" "$demos" "$minutes" <<'PY'
 import json, sys

@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "nn/param_file.h"
 #include "msgs/demo_log.h"
@@ -62,9 +64,33 @@ TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
   std::vector<std::string> lines;
   while (std::getline(csv, line)) lines.push_back(line);
   ASSERT_EQ(lines.size(), 4u);  // header + steps 0, 50, 100
-  EXPECT_EQ(lines[0], "env_step,success_rate,mean_return,mean_shaped");
+  EXPECT_EQ(lines[0], "env_step,success_rate,mean_return,mean_shaped,wall_s");
   EXPECT_EQ(lines[3].substr(0, 4), "100,");
-  EXPECT_TRUE(std::filesystem::exists(c.out + "/summary.json"));
+  ASSERT_TRUE(std::filesystem::exists(c.out + "/summary.json"));
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(c.out + "/summary.json"));
+  // Each point's wall time: after the previous one's, within the run's; the
+  // first point at >= 90% (read from the file) is the summary's *_to_90.
+  double last_wall = 0;
+  nlohmann::json steps_to_90 = nullptr, wall_to_90 = nullptr;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    std::istringstream row(lines[i]);
+    std::string step, success, ret, shaped, wall;
+    std::getline(row, step, ',');
+    std::getline(row, success, ',');
+    std::getline(row, ret, ',');
+    std::getline(row, shaped, ',');
+    std::getline(row, wall, ',');
+    EXPECT_GT(std::stod(wall), last_wall) << lines[i];
+    last_wall = std::stod(wall);
+    if (steps_to_90.is_null() && std::stod(success) >= 0.9) {
+      steps_to_90 = std::stoll(step);
+      wall_to_90 = std::stod(wall);
+    }
+  }
+  EXPECT_LE(last_wall, summary["wall_s"].get<double>());
+  EXPECT_EQ(summary["env_steps_to_90"], steps_to_90);
+  if (!wall_to_90.is_null()) EXPECT_NEAR(summary["wall_s_to_90"].get<double>(), wall_to_90.get<double>(), 1e-3);
+  else EXPECT_TRUE(summary["wall_s_to_90"].is_null());
   EXPECT_GT(std::filesystem::file_size(c.out + "/policy.nn"), 1000u);
   EXPECT_GT(std::filesystem::file_size(c.out + "/curve.png"), 1000u);
 }

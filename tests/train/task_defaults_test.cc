@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "tools/train/train_config.h"
@@ -40,10 +41,35 @@ TEST(TaskDefaults, PegAloneGetsPegsMeasuredSettings) {
   EXPECT_FLOAT_EQ(p.config.learner.gamma, 0.9f);
   EXPECT_FLOAT_EQ(p.config.learner.eps_demo, 1.0f);
   EXPECT_TRUE(p.config.learner.critic_layer_norm);
-  EXPECT_EQ(p.config.env_steps, 100000);
+  EXPECT_EQ(p.config.env_steps, 40000);
   EXPECT_EQ(p.config.eval_every, 2500);
+  // The decaying behaviour-cloning term: 1000 at the start, 500 after 100,000 updates, no Q filter.
+  EXPECT_FLOAT_EQ(p.config.learner.bc_weight, 1000.0f);
+  EXPECT_DOUBLE_EQ(p.config.learner.bc_halflife, 100000.0);
+  EXPECT_FALSE(p.config.learner.q_filter);
   EXPECT_EQ(p.applied, (std::vector<std::string>{"learner.gamma = 0.9", "learner.eps_demo = 1", "learner.critic_layer_norm = true",
-                                                 "env-steps = 100000", "eval-every = 2500"}));
+                                                 "env-steps = 40000", "eval-every = 2500", "learner.bc_weight = 1000",
+                                                 "learner.bc_halflife = 100000", "learner.q_filter = false"}));
+}
+
+TEST(TaskDefaults, DriveClipAndCableKeepThePapersDdpgfdWithoutBehaviourCloning) {
+  const TrainConfig in_class;
+  for (const char* task : {"drive", "clip", "cable"}) {
+    const Parsed p = ParseTrain({"--task", task});
+    EXPECT_FLOAT_EQ(p.config.learner.bc_weight, 0.0f) << task;
+    EXPECT_EQ(p.config.learner.q_filter, in_class.learner.q_filter) << task;
+    EXPECT_EQ(p.config.env_steps, 100000) << task;
+    EXPECT_TRUE(p.config.learner.critic_layer_norm) << task;
+  }
+}
+
+TEST(TaskDefaults, PinningBehaviourCloningOffOnPegKeepsTheRestOfPegsSettings) {
+  // What bench/run paper passes to measure the paper's DDPGfD on peg.
+  const Parsed p = ParseTrain({"--task", "peg", "--learner.bc_weight", "0", "--env-steps", "100000"});
+  EXPECT_FLOAT_EQ(p.config.learner.bc_weight, 0.0f);
+  EXPECT_EQ(p.config.env_steps, 100000);
+  EXPECT_FLOAT_EQ(p.config.learner.gamma, 0.9f);
+  EXPECT_EQ(std::count(p.applied.begin(), p.applied.end(), "learner.bc_weight = 1000"), 0);
 }
 
 TEST(TaskDefaults, WhatTheUserPassesWins) {

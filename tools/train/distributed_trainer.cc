@@ -367,6 +367,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   auto point = [&](int64_t step) {
     CurvePoint p = evaluation().first;
     p.env_step = step;
+    p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     result.curve.push_back(p);
   };
   // Under --robot: every actor's steps, the robot's episodes and its

@@ -116,10 +116,11 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   auto record = [&](int64_t step) {
     CurvePoint p = Evaluate(c, act, *eval_env, c.eval_episodes, eval_seed);
     p.env_step = step;
+    p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     result.curve.push_back(p);
     if (progress) {
       char line[240];
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double elapsed = p.wall_s;
       // The last update's metrics: Q(s, a), |delta_1|, |grad_a Q| at the stored
       // actions, -actor loss (~ Q(s, pi(s))), the behaviour-cloning loss (0 when off).
       std::snprintf(line, sizeof(line),

@@ -13,6 +13,7 @@ struct CurvePoint {
   double success_rate = 0;
   double mean_return = 0;   // of the reward that trains
   double mean_shaped = 0;   // shaped reward at each episode's end, in [0, 1]
+  double wall_s = 0;        // seconds from the run's start to this point's evaluation
 };
 
 struct TrainResult {

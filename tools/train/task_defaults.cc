@@ -12,16 +12,28 @@ std::map<std::string, std::vector<TaskDefault>> MakeDefaults() {
   // episode needs no longer horizon), eps_D 1.0 (90% sooner than at 0.1), layer
   // norm in the critic (what made DDPGfD learn peg on every seed), and a run
   // long enough to get there at 40 updates per step.
-  const std::vector<TaskDefault> insertion{
-      {"learner.gamma", 0.9},
-      {"learner.eps_demo", 1.0},
-      {"learner.critic_layer_norm", true},
-      {"env-steps", int64_t{100000}},
-      {"eval-every", int64_t{2500}},
+  const auto insertion = [](int64_t env_steps) {
+    return std::vector<TaskDefault>{
+        {"learner.gamma", 0.9},
+        {"learner.eps_demo", 1.0},
+        {"learner.critic_layer_norm", true},
+        {"env-steps", env_steps},
+        {"eval-every", int64_t{2500}},
+    };
   };
+  // Peg adds a decaying behaviour-cloning term (not the paper's; DAPG-style):
+  // weight 1000 halving every 100,000 updates, no Q filter. Measured on 5 seeds
+  // at 40 updates per step: >= 90% within 22,500-30,000 env steps and 100% at
+  // 40,000 (the paper's DDPGfD: 35,000-80,000 on 3 seeds, never within 40,000
+  // on 2), so peg's run is 40,000 env steps. Tried on drive and clip (one seed
+  // each) it showed no gain: those keep the paper's DDPGfD. bench/run paper pins
+  // the paper's method on every task (--learner.bc_weight 0).
+  std::vector<TaskDefault> peg = insertion(40000);
+  peg.insert(peg.end(), {{"learner.bc_weight", 1000.0}, {"learner.bc_halflife", 100000.0}, {"learner.q_filter", false}});
   // Drive, clip and cable start from peg's settings (the same arm, rewards and
   // episode length); bench/run paper measures them per task.
-  return {{"slot", {}}, {"peg", insertion}, {"drive", insertion}, {"clip", insertion}, {"cable", insertion}};
+  return {{"slot", {}}, {"peg", peg}, {"drive", insertion(100000)}, {"clip", insertion(100000)},
+          {"cable", insertion(100000)}};
 }
 
 }  // namespace

@@ -55,9 +55,19 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
   fs::create_directories(c.out);
   {
     std::ofstream csv(c.out + "/curve.csv");
-    csv << "env_step,success_rate,mean_return,mean_shaped\n";
+    csv << "env_step,success_rate,mean_return,mean_shaped,wall_s\n";
     for (const auto& p : result.curve) {
-      csv << p.env_step << ',' << p.success_rate << ',' << p.mean_return << ',' << p.mean_shaped << '\n';
+      csv << p.env_step << ',' << p.success_rate << ',' << p.mean_return << ',' << p.mean_shaped << ',' << p.wall_s << '\n';
+    }
+  }
+  // The first curve point at >= 90% success (the goals' level): when, in env
+  // steps and in wall time; null when none got there.
+  nlohmann::json steps_to_90 = nullptr, wall_s_to_90 = nullptr;
+  for (const auto& p : result.curve) {
+    if (p.success_rate >= 0.9) {
+      steps_to_90 = p.env_step;
+      wall_s_to_90 = p.wall_s;
+      break;
     }
   }
   nlohmann::json summary = {
@@ -74,6 +84,8 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
       // All learner updates (demonstration pre-training included) per env step.
       {"updates_per_env_step", result.env_steps > 0 ? static_cast<double>(result.updates) / static_cast<double>(result.env_steps) : 0.0},
       {"wall_s", result.wall_s},
+      {"env_steps_to_90", steps_to_90},
+      {"wall_s_to_90", wall_s_to_90},
       {"config",
        {{"task", c.task}, {"reward", std::string(core::Name(c.reward))}, {"algo", std::string(Name(c.algo))}, {"demos", c.demos}, {"seed", c.seed},
         {"env_steps", c.env_steps}, {"updates_per_step", c.updates_per_step}, {"batch", c.batch},
