@@ -32,6 +32,27 @@ constexpr auto kHeldBeforeRecovery = std::chrono::milliseconds(1000);  // held s
 constexpr auto kWaypointTimeout = std::chrono::seconds(2);      // an intermediate waypoint not reached by then is passed
 constexpr double kRestSpeed = 0.02;                             // rad/s: "at rest"
 
+}  // namespace
+
+ArmQ ResetVelocity(const ArmQ& waypoint, const double* q, bool last, double gain, double max_speed) {
+  // The last waypoint: a joint P-controller, each joint's speed capped, so the
+  // arm comes to rest on it. An intermediate one is only passed through:
+  // heading for it at full speed (the largest joint at max_speed, the others
+  // in proportion, so the joint-space direction is kept) instead of slowing
+  // down at each one -- the P-controller's speed there falls to gain times
+  // the pass-through tolerance, and a 1 cm waypoint each took ~0.35 s.
+  ArmQ qd{};
+  double largest = 0;
+  for (size_t j = 0; j < 7; ++j) largest = std::max(largest, std::abs(waypoint[j] - q[j]));
+  for (size_t j = 0; j < 7; ++j) {
+    const double error = waypoint[j] - q[j];
+    qd[j] = last || largest <= 0.0 ? std::clamp(gain * error, -max_speed, max_speed) : max_speed * error / largest;
+  }
+  return qd;
+}
+
+namespace {
+
 double MaxAbsDiff(const ArmQ& a, const double* b) {
   double m = 0;
   for (size_t j = 0; j < 7; ++j) m = std::max(m, std::abs(a[j] - b[j]));
@@ -260,11 +281,7 @@ bool RobotEnvironment::DriveThrough(const std::vector<ArmQ>& waypoints) {
       const double error = MaxAbsDiff(waypoints[w], state->q);
       // Intermediate waypoints are passed through; the last one is reached at rest.
       if (error < config_.reset_tolerance * (last ? 1.0 : 3.0) && (!last || MaxAbs(state->qd) < kRestSpeed)) break;
-      ArmQ qd{};
-      for (size_t j = 0; j < 7; ++j) {
-        qd[j] = std::clamp(config_.reset_gain * (waypoints[w][j] - state->q[j]), -config_.reset_speed, config_.reset_speed);
-      }
-      Send(qd);
+      Send(ResetVelocity(waypoints[w], state->q, last, config_.reset_gain, config_.reset_speed));
       next += kResetPeriod;
       std::this_thread::sleep_until(next);
     }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -37,6 +38,14 @@ struct RobotEnvironmentConfig {
   void Validate() const;  // throws StartupError naming the robot.* key
 };
 void RegisterRobotEnvironmentConfig(ConfigRegistry& registry, RobotEnvironmentConfig& config);
+
+// The reset motion's joint velocity at arm pose `q` towards `waypoint`: for
+// the `last` waypoint a P-controller, gain (q* - q) capped at max_speed per
+// joint (the arm comes to rest on it); for an intermediate one, full speed
+// along the chord (the largest joint at max_speed, the rest in proportion),
+// so the arm does not slow down at every waypoint it only passes through.
+std::array<double, 7> ResetVelocity(const std::array<double, 7>& waypoint, const double* q, bool last, double gain,
+                                    double max_speed);
 
 // A task on the robot (sim::Environment, so the actor's episode loop is the
 // same for sim and robot): the arm seen only through ROBOT_STATE, moved only
