@@ -43,12 +43,12 @@ TEST(TaskDefaults, PegAloneGetsPegsMeasuredSettings) {
   EXPECT_TRUE(p.config.learner.critic_layer_norm);
   EXPECT_EQ(p.config.env_steps, 40000);
   EXPECT_EQ(p.config.eval_every, 2500);
-  // The decaying behaviour-cloning term: 1000 at the start, 500 after 100,000 updates, no Q filter.
-  EXPECT_FLOAT_EQ(p.config.learner.bc_weight, 1000.0f);
+  // The decaying behaviour-cloning term: 10,000 at the start, 5,000 after 100,000 updates, no Q filter.
+  EXPECT_FLOAT_EQ(p.config.learner.bc_weight, 10000.0f);
   EXPECT_DOUBLE_EQ(p.config.learner.bc_halflife, 100000.0);
   EXPECT_FALSE(p.config.learner.q_filter);
   EXPECT_EQ(p.applied, (std::vector<std::string>{"learner.gamma = 0.9", "learner.eps_demo = 1", "learner.critic_layer_norm = true",
-                                                 "env-steps = 40000", "eval-every = 2500", "learner.bc_weight = 1000",
+                                                 "env-steps = 40000", "eval-every = 2500", "learner.bc_weight = 10000",
                                                  "learner.bc_halflife = 100000", "learner.q_filter = false"}));
 }
 
@@ -69,7 +69,7 @@ TEST(TaskDefaults, PinningBehaviourCloningOffOnPegKeepsTheRestOfPegsSettings) {
   EXPECT_FLOAT_EQ(p.config.learner.bc_weight, 0.0f);
   EXPECT_EQ(p.config.env_steps, 100000);
   EXPECT_FLOAT_EQ(p.config.learner.gamma, 0.9f);
-  EXPECT_EQ(std::count(p.applied.begin(), p.applied.end(), "learner.bc_weight = 1000"), 0);
+  EXPECT_EQ(std::count(p.applied.begin(), p.applied.end(), "learner.bc_weight = 10000"), 0);
 }
 
 TEST(TaskDefaults, WhatTheUserPassesWins) {

@@ -22,14 +22,16 @@ std::map<std::string, std::vector<TaskDefault>> MakeDefaults() {
     };
   };
   // Peg adds a decaying behaviour-cloning term (not the paper's; DAPG-style):
-  // weight 1000 halving every 100,000 updates, no Q filter. Measured on 5 seeds
-  // at 40 updates per step: >= 90% within 22,500-30,000 env steps and 100% at
-  // 40,000 (the paper's DDPGfD: 35,000-80,000 on 3 seeds, never within 40,000
-  // on 2), so peg's run is 40,000 env steps. Tried on drive and clip (one seed
-  // each) it showed no gain: those keep the paper's DDPGfD. bench/run paper pins
+  // weight 10,000 halving every 100,000 updates (10 by ~25,000 env steps), no
+  // Q filter. Measured in-process at 40 updates per step (docs/RESULTS.md):
+  // >= 90% within 15,000-30,000 env steps on 6 of 6 seeds, 100% at 40,000;
+  // W0 = 1,000 missed on 2 of 8 seeds, and the paper's DDPGfD took
+  // 35,000-80,000 on 3 of 5 and did not get there within 40,000 on 2. So peg's
+  // run is 40,000 env steps. On drive and clip (W0 1,000, one seed each) the
+  // term showed no gain: those keep the paper's DDPGfD. bench/run paper pins
   // the paper's method on every task (--learner.bc_weight 0).
   std::vector<TaskDefault> peg = insertion(40000);
-  peg.insert(peg.end(), {{"learner.bc_weight", 1000.0}, {"learner.bc_halflife", 100000.0}, {"learner.q_filter", false}});
+  peg.insert(peg.end(), {{"learner.bc_weight", 10000.0}, {"learner.bc_halflife", 100000.0}, {"learner.q_filter", false}});
   // Drive, clip and cable start from peg's settings (the same arm, rewards and
   // episode length); bench/run paper measures them per task.
   return {{"slot", {}}, {"peg", peg}, {"drive", insertion(100000)}, {"clip", insertion(100000)},
