@@ -395,9 +395,16 @@ def test_run_sh(tmp):
     want |= {f"clip/ddpgfd_sparse_demos{n}-seed1" for n in [1, 2, 3, 5, 10]}
     check(set(trains) == want, f"runs: extra {set(trains) - want}, missing {want - set(trains)}")
     for name, c in trains.items():
+        # No tuning flags but the paper's method pinned: no behaviour-cloning term (peg's default
+        # has one) and the experiment's 100,000 env steps (peg's default run is 40,000).
         flags = [a for a in c if a.startswith("--")]
         check(not any(a.startswith(("--learner.", "--updates-per-step", "--env-steps", "--eval-every", "--hidden",
-                                    "--batch", "--noise")) for a in flags), f"{name}: tuning flags {flags}")
+                                    "--batch", "--noise")) and a not in ("--learner.bc_weight", "--env-steps")
+                      for a in flags), f"{name}: tuning flags {flags}")
+        check(flags.count("--learner.bc_weight") == 1 and c[c.index("--learner.bc_weight") + 1] == "0",
+              f"{name}: the paper's method (--learner.bc_weight 0) pinned: {c}")
+        check(flags.count("--env-steps") == 1 and c[c.index("--env-steps") + 1] == "100000",
+              f"{name}: 100,000 env steps pinned: {c}")
         check(c[c.index("--task") + 1] == name.split("/")[0] and c[c.index("--seed") + 1] == "1", f"{name}: {c}")
     c = trains["clip/ddpgfd_sparse_demos2-seed1"]
     check(c[c.index("--demos") + 1] == f"{out}/demos/clip-2.lcmlog" and c[c.index("--reward") + 1] == "sparse",
@@ -423,7 +430,8 @@ def test_run_sh(tmp):
     check(not [c for c in got if c[0] == "demos"], "demonstrations recorded once")
     want = {f"clip/ddpgfd_sparse_demos{n}-seed2" for n in [1, 2, 3, 5, 10]} | {"clip/ddpgfd_sparse-seed2"}
     check(set(trains) == want, f"resumed runs: extra {set(trains) - want}, missing {want - set(trains)}")
-    check(all(c[c.index("--env-steps") + 1] == "300" for c in trains.values()), "--env-steps passed when given")
+    check(all(c.count("--env-steps") == 1 and c[c.index("--env-steps") + 1] == "300" for c in trains.values()),
+          "--env-steps given replaces the experiment's 100,000")
     check("already done" in r.stderr, "finished runs are reported and skipped")
 
     r = subprocess.run(["bash", str(PAPER / "run.sh"), str(build), "--out", str(out), "--tasks", "slot"],
