@@ -3,8 +3,12 @@
      actuators. Numbers: ../shared/facts/sawyer.md. -->
 <mujoco>
   <compiler angle="radian" autolimits="true" inertiafromgeom="true"/>
-  <!-- 2 ms Euler steps; the agent acts every kControlPeriod (sim/insertion_task.h). -->
-  <option timestep="0.002" integrator="Euler" cone="elliptic" impratio="4"/>
+  <!-- 2 ms Euler steps; the agent acts every kControlPeriod (sim/insertion_task.h).
+       Dense constraint Jacobians: MuJoCo's "auto" goes sparse from nv = 60, which
+       only the cable reaches (nv 67), and there dense steps 1.4x faster (3,819 ->
+       5,352 mj_step/s, 2026-12-24); the state after 2,000 steps differs by 6e-13,
+       float rounding. The others (nv <= 10) were dense already. -->
+  <option timestep="0.002" integrator="Euler" cone="elliptic" impratio="4" jacobian="dense"/>
   <size nconmax="400" njmax="1200"/>
 
   <default>
