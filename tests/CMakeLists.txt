@@ -75,11 +75,12 @@ endforeach()
 # The robot path as processes (driver twin + gate + robot actor), each case in a namespace.
 add_executable(robot_path_test integration/robot_path_test.cc)
 ddpgfd_target_options(robot_path_test)
-target_link_libraries(robot_path_test PRIVATE ddpgfd::bus ddpgfd::msgs ddpgfd::sim GTest::gtest GTest::gtest_main)
+target_link_libraries(robot_path_test PRIVATE ddpgfd::bus ddpgfd::msgs ddpgfd::sim nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(robot_path_test PRIVATE DDPGFD_BINARY_DIR="${PROJECT_BINARY_DIR}" DDPGFD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(robot_path_test ddpgfd ddpgfd-safety ddpgfd-driver ddpgfd-actor ddpgfd-replay ddpgfd-learner)
 foreach(case SimTrainedPolicyInsertsThroughGateAndTwin RobotActorKilledTheArmRestsAndARestartResumes
-        LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesOnce)
+        LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesOnce
+        TrainRobotRunsTheStackForItsMinutesAndStopsTheGateThenTheDriverLast)
   add_test(NAME robot_path_test.${case}
            COMMAND ${PROJECT_SOURCE_DIR}/tests/support/netns_run ${PROJECT_SOURCE_DIR}/tests/support/rt_attempts 3
                    $<TARGET_FILE:robot_path_test> --gtest_filter=RobotPath.${case})

@@ -13,7 +13,8 @@
 // the gate accepts it, and the cases check what the robot path does about
 // them (the episode in flight is aborted, never sent). Any other fault fails.
 #include <gtest/gtest.h>
-#include <signal.h>
+#include <nlohmann/json.hpp>
+#include <csignal>
 
 #include <algorithm>
 #include <atomic>
@@ -55,8 +56,10 @@ using ddpgfd_msgs::episode_report_t;
 using ddpgfd_msgs::robot_state_t;
 using ddpgfd_msgs::safety_status_t;
 
-const std::string kBin = DDPGFD_BINARY_DIR;
-const std::string kSource = DDPGFD_SOURCE_DIR;
+// The build and source trees (from CMake); functions, not globals, so that
+// nothing that allocates runs before main.
+std::string Bin() { return DDPGFD_BINARY_DIR; }
+std::string Source() { return DDPGFD_SOURCE_DIR; }
 constexpr int kActorId = 1;
 
 class RobotPath : public ::testing::Test {
@@ -66,21 +69,22 @@ class RobotPath : public ::testing::Test {
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    ChildProcess keys({kBin + "/tools/ddpgfd", "safety", "keys", "--out", Path("robot.keys")});
+    ChildProcess keys({Bin() + "/tools/ddpgfd", "safety", "keys", "--out", Path("robot.keys")});
     ASSERT_EQ(keys.Wait(10000), 0);
     safety_key_ = msgs::RoleKey(Path("robot.keys"), "safety");
     driver_key_ = msgs::RoleKey(Path("robot.keys"), "driver");
     // The arm's joint ranges, from the model the twin runs.
     sim::InsertionEnv env(sim::GetInsertionTask("peg"));
-    for (int j = 0; j < 7; ++j) {
-      lower_[static_cast<size_t>(j)] = env.model()->jnt_range[2 * j];
-      upper_[static_cast<size_t>(j)] = env.model()->jnt_range[2 * j + 1];
+    for (size_t j = 0; j < 7; ++j) {
+      lower_[j] = env.model()->jnt_range[2 * j];
+      upper_[j] = env.model()->jnt_range[2 * j + 1];
     }
     bus_ = std::make_unique<bus::Bus>(bus::BusConfig{});
     subscriptions_.push_back(bus_->Subscribe<robot_state_t>(bus::kRobotState, [this](const robot_state_t& m) {
       if (!msgs::MessageMacMatches(m, bus::kRobotState.name, driver_key_)) return;
       MutexLock lock(mutex_);
       ++states_;
+      last_state_ns_ = MonotonicNs();
       for (size_t j = 0; j < 7; ++j) {
         if (m.q[j] < lower_[j] || m.q[j] > upper_[j]) ++out_of_range_;
       }
@@ -91,6 +95,7 @@ class RobotPath : public ::testing::Test {
       MutexLock lock(mutex_);
       if (m.state == safety_status_t::STATE_FAULT) faults_.insert({m.session_id, m.state_since_utime, m.fault_code});
       last_status_ = m;
+      last_status_ns_ = MonotonicNs();
     }));
     subscriptions_.push_back(bus_->Subscribe<episode_report_t>(bus::kEpisodeReport, [this](const episode_report_t& r) {
       MutexLock lock(mutex_);
@@ -99,6 +104,10 @@ class RobotPath : public ::testing::Test {
     subscriptions_.push_back(bus_->Subscribe<ddpgfd_msgs::replay_stats_t>(bus::kReplayStats, [this](const auto& r) {
       MutexLock lock(mutex_);
       replay_stats_ = r;
+    }));
+    subscriptions_.push_back(bus_->Subscribe<ddpgfd_msgs::learner_stats_t>(bus::kLearnerStats, [this](const auto&) {
+      MutexLock lock(mutex_);
+      last_learner_stats_ns_ = MonotonicNs();
     }));
     subscriptions_.push_back(bus_->Subscribe<ddpgfd_msgs::actor_stats_t>(bus::kActorStats, [this](const auto& a) {
       MutexLock lock(mutex_);
@@ -125,21 +134,21 @@ class RobotPath : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
     if (HasFailure()) probe_.Report();  // a HOST-STALL line makes the run void (rt_attempts)
   }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  [[nodiscard]] std::string Path(const std::string& name) const { return (dir_ / name).string(); }
 
   ChildProcess& Start(const std::string& name, const Args& argv) {
     processes_[name] = std::make_unique<ChildProcess>(argv, Path(name + ".log"));
     return *processes_[name];
   }
   void StartRobotStack() {
-    Start("driver", {kBin + "/robot_driver/ddpgfd-driver", "--driver.key_file", Path("robot.keys"), "--twin.task", "peg",
+    Start("driver", {Bin() + "/robot_driver/ddpgfd-driver", "--driver.key_file", Path("robot.keys"), "--twin.task", "peg",
                      "--twin.seed", "3"});
-    Start("safety", {kBin + "/safety/ddpgfd-safety", "--config", kSource + "/deploy/config/safety-contact.toml",
+    Start("safety", {Bin() + "/safety/ddpgfd-safety", "--config", Source() + "/deploy/config/safety-contact.toml",
                      "--safety.key_file", Path("robot.keys"), "--safety.actor_ids", std::to_string(kActorId)});
   }
   ChildProcess& StartRobotActor(const Args& extra) {
-    Args a{kBin + "/actor/ddpgfd-actor", "--env", "robot", "--task", "peg", "--actor_id", std::to_string(kActorId),
-           "--robot.key_file", Path("robot.keys"), "--policy", kSource + "/tests/data/peg_sim_policy.nn"};
+    Args a{Bin() + "/actor/ddpgfd-actor", "--env", "robot", "--task", "peg", "--actor_id", std::to_string(kActorId),
+           "--robot.key_file", Path("robot.keys"), "--policy", Source() + "/tests/data/peg_sim_policy.nn"};
     a.insert(a.end(), extra.begin(), extra.end());
     return Start("actor", a);
   }
@@ -172,7 +181,7 @@ class RobotPath : public ::testing::Test {
                 IsTimingFault(last_status_->fault_code) && NowUtime() - last_status_->state_since_utime > 1'000'000;
       }
       if (!clear) continue;
-      ChildProcess tool({kBin + "/tools/ddpgfd", "safety", "clear", "--key-file", Path("robot.keys")}, Path("operator.log"));
+      ChildProcess tool({Bin() + "/tools/ddpgfd", "safety", "clear", "--key-file", Path("robot.keys")}, Path("operator.log"));
       if (tool.Wait(15'000) == 0) {
         MutexLock lock(mutex_);
         ++operator_clears_;
@@ -201,6 +210,10 @@ class RobotPath : public ::testing::Test {
   int operator_clears_ GUARDED_BY(mutex_) = 0;
   std::optional<robot_state_t> last_state_ GUARDED_BY(mutex_);
   std::optional<safety_status_t> last_status_ GUARDED_BY(mutex_);
+  // When the newest ROBOT_STATE, SAFETY_STATUS and LEARNER_STATS arrived
+  // (MonotonicNs): which process outlived which.
+  int64_t last_state_ns_ GUARDED_BY(mutex_) = 0, last_status_ns_ GUARDED_BY(mutex_) = 0,
+          last_learner_stats_ns_ GUARDED_BY(mutex_) = 0;
   std::vector<episode_report_t> reports_ GUARDED_BY(mutex_);
   std::optional<ddpgfd_msgs::replay_stats_t> replay_stats_ GUARDED_BY(mutex_);
   std::optional<ddpgfd_msgs::actor_stats_t> actor_stats_ GUARDED_BY(mutex_);
@@ -270,13 +283,13 @@ TEST_F(RobotPath, RobotActorKilledTheArmRestsAndARestartResumes) {
 }
 
 TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesOnce) {
-  ChildProcess normalizer({kBin + "/tools/ddpgfd", "normalizer", "--task", "peg", "--out", Path("normalizer.nn")});
+  ChildProcess normalizer({Bin() + "/tools/ddpgfd", "normalizer", "--task", "peg", "--out", Path("normalizer.nn")});
   ASSERT_EQ(normalizer.Wait(120'000), 0);
   StartRobotStack();
-  const Args replay{kBin + "/replay_server/ddpgfd-replay", "--obs_dim", "35", "--act_dim", "7", "--n_step", "10",
+  const Args replay{Bin() + "/replay_server/ddpgfd-replay", "--obs_dim", "35", "--act_dim", "7", "--n_step", "10",
                     "--gamma", "0.97", "--rate_limiter.replay_ratio", "40", "--rate_limiter.min_size", "64",
                     "--data_dir", Path("replay")};
-  const Args learner{kBin + "/learner/ddpgfd-learner", "--normalizer", Path("normalizer.nn"), "--publish_every", "50",
+  const Args learner{Bin() + "/learner/ddpgfd-learner", "--normalizer", Path("normalizer.nn"), "--publish_every", "50",
                      "--checkpoint_dir", Path("checkpoints")};
   Start("replay", replay);
   Start("learner", learner);
@@ -326,6 +339,84 @@ TEST_F(RobotPath, LearnerAndReplayKilledTheRobotActsOnAndEveryTransitionArrivesO
   EXPECT_EQ(out_of_range_, 0) << "a joint left its range";
   // The batches of the outage reached the new server because the actor resent them.
   EXPECT_NE(Slurp(Path("actor.log")).find("resending"), std::string::npos);
+}
+
+// `ddpgfd train --robot` itself, the launcher users run (README, bench/run
+// robot-learning): the twin, the gate, a robot actor starting from the sim
+// policy, the replay server and the learner, for one robot minute. Checked
+// from the bus against what the launcher wrote: its episode counts, its
+// robot curve, its fault count, and that it stopped the learning stack
+// first, then the gate, then the driver, with the arm at rest.
+TEST_F(RobotPath, TrainRobotRunsTheStackForItsMinutesAndStopsTheGateThenTheDriverLast) {
+  const std::string out = Path("run");
+  ChildProcess train({Bin() + "/tools/ddpgfd", "train", "--robot", "--task", "peg", "--no-demos", "--policy",
+                      Source() + "/tests/data/peg_sim_policy.nn", "--key-file", Path("robot.keys"), "--auto-clear",
+                      "--robot-minutes", "1", "--env-steps", "100000", "--final-eval-episodes", "5", "--log-level",
+                      "warn", "--out", out},
+                     Path("train.log"));
+  const auto status = train.Wait(300'000);
+  ASSERT_TRUE(status.has_value()) << "ddpgfd train --robot --robot-minutes 1 still running after 300 s";
+  ASSERT_EQ(*status, 0) << Slurp(Path("train.log"));
+  const int64_t stopped = MonotonicNs();
+  std::ifstream in(out + "/summary.json");
+  const auto summary = nlohmann::json::parse(in);
+  const auto& robot = summary.at("robot");
+  EXPECT_EQ(robot.at("driver_backend"), "mujoco_twin");
+  EXPECT_EQ(robot.at("actors"), 1);
+  // It stopped at the robot minute, not at --env-steps: a minute at the
+  // agent's 6 Hz is at most 360 steps (fewer: resets take time too), and
+  // the whole run (the minute, the start before it, the stop and a 5-episode
+  // sim evaluation after it) is well under 3 minutes.
+  const auto robot_steps = robot.at("env_steps").get<int64_t>();
+  EXPECT_GT(robot_steps, 30);
+  EXPECT_LE(robot_steps, 361);
+  EXPECT_GE(robot.at("minutes").get<double>(), 1.0);
+  EXPECT_LT(robot.at("minutes").get<double>(), 3.0);
+  MutexLock lock(mutex_);
+  // The launcher's episode counts are the robot actor's (id 500), as its
+  // reports on the bus show them, and its curve is the noise-free ones, in order.
+  std::vector<episode_report_t> robot_reports;
+  for (const auto& r : reports_) {
+    if (r.actor_id == 500) robot_reports.push_back(r);
+  }
+  ASSERT_FALSE(robot_reports.empty()) << "no robot episode";
+  EXPECT_EQ(robot.at("episodes").get<size_t>(), robot_reports.size());
+  std::vector<int> eval_success;
+  int64_t successes = 0;
+  for (const auto& r : robot_reports) {
+    successes += r.success ? 1 : 0;
+    if (r.is_eval) eval_success.push_back(r.success ? 1 : 0);
+  }
+  EXPECT_EQ(robot.at("successes").get<int64_t>(), successes);
+  EXPECT_EQ(robot.at("eval_episodes").get<size_t>(), eval_success.size());
+  std::ifstream curve(out + "/robot_curve.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(curve, line));
+  EXPECT_EQ(line, "robot_minutes,success,success_last_10");
+  std::vector<int> curve_success;
+  double previous_minutes = -1;
+  while (std::getline(curve, line)) {
+    const double minutes = std::stod(line.substr(0, line.find(',')));
+    EXPECT_GE(minutes, previous_minutes);
+    EXPECT_LE(minutes, 1.5);
+    previous_minutes = minutes;
+    curve_success.push_back(std::stoi(line.substr(line.find(',') + 1)));
+  }
+  EXPECT_EQ(curve_success, eval_success);
+  // The robot learned while it acted: the learner's weights reached it.
+  EXPECT_TRUE(std::any_of(robot_reports.begin(), robot_reports.end(),
+                          [](const episode_report_t& r) { return r.policy_version >= 0; }))
+      << "every robot episode acted with the start policy";
+  // Every fault the gate latched is in the launcher's count.
+  EXPECT_EQ(robot.at("gate_faults").get<size_t>(), faults_.size());
+  // Stop order: the gate outlived the learning stack, the driver the gate,
+  // and the last state the driver sent is an arm at rest.
+  ASSERT_TRUE(last_state_ && last_learner_stats_ns_ > 0 && last_status_ns_ > 0);
+  EXPECT_GT(last_status_ns_, last_learner_stats_ns_) << "the gate stopped before the learner";
+  EXPECT_GT(last_state_ns_, last_status_ns_) << "the driver stopped before the gate";
+  EXPECT_LT(MaxSpeed(last_state_->qd), 0.02) << "the arm was moving when the driver stopped";
+  EXPECT_LT(last_state_ns_, stopped);
+  EXPECT_EQ(out_of_range_, 0) << "a joint left its range";
 }
 
 }  // namespace
