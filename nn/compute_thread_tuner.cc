@@ -33,6 +33,7 @@ ComputeThreadTuner::ComputeThreadTuner(int max_threads, Options options) : optio
   threads_ = candidates_.front();
   samples_.reserve(static_cast<size_t>(options_.probe_units));
   medians_.reserve(candidates_.size());
+  last_medians_.reserve(candidates_.size());  // so that copying a round into it never allocates
 }
 
 void ComputeThreadTuner::StartProbe() {
@@ -94,6 +95,7 @@ int ComputeThreadTuner::Observe(double seconds, double now_s) {
   wait_s_ = probes_ > 0 && chosen == last_chosen_ ? std::min(2.0 * wait_s_, options_.max_run_seconds) : options_.run_seconds;
   last_chosen_ = chosen;
   chosen_median_ = *best;
+  last_medians_ = medians_;
   probing_ = false;
   ++probes_;
   run_until_s_ = now_s + wait_s_;

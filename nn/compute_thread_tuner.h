@@ -74,6 +74,10 @@ class ComputeThreadTuner {
   const std::vector<int>& candidates() const { return candidates_; }
   int64_t probes() const { return probes_; }  // completed probe rounds
   double wait_seconds() const { return wait_s_; }  // before the next probe, as of the last one
+  // Seconds per unit of each candidate (candidates() order) in the last
+  // completed probe, as it decided; empty before the first (bench/run learner
+  // reports them: why the tuner chose what it chose).
+  const std::vector<double>& last_probe_medians() const { return last_medians_; }
 
  private:
   void Apply();
@@ -88,6 +92,7 @@ class ComputeThreadTuner {
   bool warm_up_ = true;          // the next unit is the first at this count
   std::vector<double> samples_;  // of the candidate being timed, or (running) of the watch window
   std::vector<double> medians_;  // per candidate, this round
+  std::vector<double> last_medians_;  // of the last completed round
   double chosen_median_ = 0.0;   // the running count's, from its probe
   int last_chosen_ = 0;
   double wait_s_ = 0.0;

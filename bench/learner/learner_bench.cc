@@ -298,6 +298,14 @@ nlohmann::json ThreadChoice(const Shape& shape, const Shape& training, int threa
       const double one = median(ones), fixed = median(fixeds), tuned = median(tuneds);
       nlohmann::json r{{"one_thread", one}, {"fixed_threads", fixed}, {"tuned", tuned}, {"tuned_vs_one", tuned / one},
                        {"one_thread_loops", ones}, {"fixed_threads_loops", fixeds}, {"tuned_loops", tuneds}};
+      // Why the tuner ran what it ran: its count at the end, its probes, and
+      // the last probe's milliseconds per update for each candidate count.
+      nlohmann::json probe_ms;
+      for (size_t i = 0; i < by_tuner.tuner.last_probe_medians().size(); ++i) {
+        probe_ms[std::to_string(by_tuner.tuner.candidates()[i])] = 1e3 * by_tuner.tuner.last_probe_medians()[i];
+      }
+      r["tuner"] = {{"threads_at_end", by_tuner.tuner.threads()}, {"probes", by_tuner.tuner.probes()},
+                    {"last_probe_ms_per_update", probe_ms}};
       never_slower = never_slower && tuned >= 0.9 * one;
       out[hog ? "with_cpu_hog" : "quiet"][name] = r;
       std::fprintf(stderr, "%-16s %-16s updates/s: 1 thread %8.1f, %d fixed %8.1f, tuned up to %d %8.1f (%.2f of one)\n",

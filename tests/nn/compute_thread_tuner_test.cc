@@ -53,6 +53,7 @@ TEST(ComputeThreadTuner, OneThreadNeverProbes) {
   const auto ran = Drive(tuner, 100, [](int, int) { return 1.0; }, &now);
   for (int t : ran) EXPECT_EQ(t, 1);
   EXPECT_EQ(tuner.probes(), 0);
+  EXPECT_TRUE(tuner.last_probe_medians().empty());
 }
 
 TEST(ComputeThreadTuner, KeepsOneThreadWhenTwoAreSlower) {
@@ -67,6 +68,10 @@ TEST(ComputeThreadTuner, KeepsOneThreadWhenTwoAreSlower) {
   for (size_t u = 10; u < ran.size(); ++u) EXPECT_EQ(ran[u], 1) << u;
   EXPECT_EQ(tuner.probes(), 1);
   EXPECT_EQ(tuner.threads(), 1);
+  // What decided it: the median of each candidate's timed units.
+  ASSERT_EQ(tuner.last_probe_medians().size(), 2u);
+  EXPECT_DOUBLE_EQ(tuner.last_probe_medians()[0], 1.0 / 5990);
+  EXPECT_DOUBLE_EQ(tuner.last_probe_medians()[1], 1.0 / 2708);
 }
 
 TEST(ComputeThreadTuner, TakesTwoThreadsWhenTheyAreFaster) {
