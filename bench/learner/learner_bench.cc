@@ -7,7 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <signal.h>
+#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -58,6 +58,7 @@ double PeakGflops(int threads, double seconds) {
   auto run = [&](int64_t n) {
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::thread> workers;
+    workers.reserve(static_cast<size_t>(threads));
     std::vector<double> flops(static_cast<size_t>(threads));
     for (int t = 0; t < threads; ++t) {
       workers.emplace_back([&, t] { flops[static_cast<size_t>(t)] = kernels.peak_flops_loop(n); });
@@ -114,7 +115,7 @@ core::TransitionBatch RandomBatch(const Shape& shape, uint64_t seed) {
 struct Gemm {
   enum Kind { kForward, kWeightGrad, kInputGrad } kind;
   int out, in, batch;
-  double flops() const { return 2.0 * out * in * batch; }
+  [[nodiscard]] double Flops() const { return 2.0 * out * in * batch; }
 };
 
 // The products of DdpgfdLearner::Update (learner/ddpgfd_update.cc), pass by pass.
@@ -155,9 +156,9 @@ class GemmSet {
  public:
   explicit GemmSet(std::vector<Gemm> gemms) : gemms_(std::move(gemms)) {
     for (const Gemm& g : gemms_) {
-      w_.push_back(RowMajor::Random(g.out, g.in));
-      d_.push_back(nn::Matrix::Random(g.out, g.batch));
-      x_.push_back(nn::Matrix::Random(g.in, g.batch));
+      w_.emplace_back(RowMajor::Random(g.out, g.in));
+      d_.emplace_back(nn::Matrix::Random(g.out, g.batch));
+      x_.emplace_back(nn::Matrix::Random(g.in, g.batch));
     }
   }
   // Through the kernels the update uses (nn/isa_kernels.h: the CPU's widest level).
@@ -172,9 +173,9 @@ class GemmSet {
       }
     }
   }
-  double flops() const {
+  [[nodiscard]] double Flops() const {
     double f = 0;
-    for (const Gemm& g : gemms_) f += g.flops();
+    for (const Gemm& g : gemms_) f += g.Flops();
     return f;
   }
 
@@ -300,7 +301,7 @@ nlohmann::json ThreadChoice(const Shape& shape, const Shape& training, int threa
                        {"one_thread_loops", ones}, {"fixed_threads_loops", fixeds}, {"tuned_loops", tuneds}};
       // Why the tuner ran what it ran: its count at the end, its probes, and
       // the last probe's milliseconds per update for each candidate count.
-      nlohmann::json probe_ms;
+      nlohmann::json probe_ms = nlohmann::json::object();
       for (size_t i = 0; i < by_tuner.tuner.last_probe_medians().size(); ++i) {
         probe_ms[std::to_string(by_tuner.tuner.candidates()[i])] = 1e3 * by_tuner.tuner.last_probe_medians()[i];
       }
@@ -334,7 +335,7 @@ nlohmann::json Grid(const std::vector<int>& widths, const std::vector<int>& batc
       Shape s;
       s.hidden = {w, w};
       s.batch = b;
-      const double flops = GemmSet(UpdateGemms(s)).flops();
+      const double flops = GemmSet(UpdateGemms(s)).Flops();
       const double per_s = LoopUpdatesPerSecond(s, 1, false, seconds);
       const double gflops = per_s * flops * 1e-9;
       out["rows"].push_back({{"width", w}, {"batch", b}, {"updates_per_s", per_s}, {"flops_per_update", flops},
@@ -384,9 +385,9 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  const double flops = GemmSet(UpdateGemms(shape)).flops();
+  const double flops = GemmSet(UpdateGemms(shape)).Flops();
   const Shape training = TrainingShape();
-  const double training_flops = GemmSet(UpdateGemms(training)).flops();
+  const double training_flops = GemmSet(UpdateGemms(training)).Flops();
   for (int threads : thread_counts) {
     const std::string t = std::to_string(threads);
     benchmark::RegisterBenchmark(("update/threads:" + t).c_str(), [&shape, threads](benchmark::State& state) {

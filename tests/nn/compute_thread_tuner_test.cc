@@ -126,7 +126,8 @@ TEST(ComputeThreadTuner, AHopelessCandidateIsGivenUpAfterThreeTimedUnits) {
     o.probe_seconds = 100.0;
     ComputeThreadTuner tuner(2, o);
     double now = 0;
-    const auto ran = Drive(tuner, 500, [&](int t, int) { return t == 1 ? 0.001 : slowdown * 0.001; }, &now);
+    const double at_two_s = slowdown * 0.001;  // a copy: clang (C++17) cannot capture a structured binding
+    const auto ran = Drive(tuner, 500, [&](int t, int) { return t == 1 ? 0.001 : at_two_s; }, &now);
     int at_two = 0;
     for (int t : ran) at_two += t == 2;
     EXPECT_EQ(at_two, expected_at_two) << slowdown;
