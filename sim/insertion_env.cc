@@ -189,6 +189,24 @@ InsertionEnv::Rewards InsertionEnv::ComputeRewards() const {
   return r;
 }
 
+std::array<double, 3> InsertionEnv::TipOffsetFromGoal() const {
+  const mjData* d = data_.get();
+  std::array<double, 3> world{};
+  for (size_t i = 0; i < tips_.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      world[static_cast<size_t>(k)] += d->site_xpos[3 * tips_[i] + k] - d->site_xpos[3 * goals_[i] + k];
+    }
+  }
+  for (double& w : world) w /= static_cast<double>(tips_.size());
+  // xmat is row-major and maps the body's frame to the world's: local = xmat^T world.
+  const double* r = d->xmat + ptrdiff_t{9} * socket_body_;
+  std::array<double, 3> local{};
+  for (int k = 0; k < 3; ++k) {
+    local[static_cast<size_t>(k)] = r[k] * world[0] + r[3 + k] * world[1] + r[6 + k] * world[2];
+  }
+  return local;
+}
+
 std::vector<float> InsertionEnv::Observe() const {
   const mjModel* m = model_.get();
   const mjData* d = data_.get();

@@ -57,6 +57,11 @@ class InsertionEnv final : public Environment {
     bool success = false;
   };
   Rewards ComputeRewards() const;
+  // Where the plug is against where it should be: the mean over the task's
+  // sites of tip_i - goal_i in the socket's frame (m; z along the insertion
+  // axis, > 0 above the goal). What tells a stuck policy's resting place
+  // (`ddpgfd eval --episodes-csv`): on the socket's top, off to one side.
+  std::array<double, 3> TipOffsetFromGoal() const;
 
   const InsertionTaskSpec& spec() const { return spec_; }
   const mjModel* model() const { return model_.get(); }

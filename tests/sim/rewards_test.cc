@@ -80,8 +80,10 @@ TEST_P(RewardsTest, ShapedRewardFromDistancesInBothPhases) {
 
 // The arm put by inverse kinematics where every tip site is at its goal site
 // moved `d` towards its opening (d < 0: `-d` above the opening, along the same
-// axis). Returns the largest tip's distance from its target.
-double PlaceTips(InsertionEnv& env, double d_below_opening_or_goal, bool from_goal) {
+// axis), and by `shift` (world, m) besides. Returns the largest tip's distance
+// from its target.
+double PlaceTips(InsertionEnv& env, double d_below_opening_or_goal, bool from_goal,
+                 const std::array<double, 3>& shift = {}) {
   const mjModel* m = env.model();
   const InsertionTaskSpec& spec = env.spec();
   std::vector<SiteTarget> targets;
@@ -91,7 +93,7 @@ double PlaceTips(InsertionEnv& env, double d_below_opening_or_goal, bool from_go
     const double len = std::hypot(o[0] - g[0], o[1] - g[1], o[2] - g[2]);
     for (size_t k = 0; k < 3; ++k) axis[k] = (o[k] - g[k]) / len;
     std::array<double, 3> p{};
-    for (size_t k = 0; k < 3; ++k) p[k] = (from_goal ? g[k] : o[k]) + d_below_opening_or_goal * axis[k];
+    for (size_t k = 0; k < 3; ++k) p[k] = (from_goal ? g[k] : o[k]) + d_below_opening_or_goal * axis[k] + shift[k];
     targets.push_back({mj_name2id(m, mjOBJ_SITE, spec.tips[i].c_str()), p, 1.0});
   }
   DataPtr scratch(mj_makeData(m));
@@ -142,6 +144,37 @@ TEST_P(RigidPlugRewardsTest, RewardsAtHandComputedPoses) {
   env.Reset(5);
   EXPECT_LT(env.ComputeRewards().shaped, h.above_4cm);
   EXPECT_FALSE(env.ComputeRewards().success);
+}
+
+TEST_P(RigidPlugRewardsTest, TipOffsetFromGoalIsInTheSocketsFrame) {
+  // Every tip 20 mm up the insertion axis from its goal and shifted 5 mm
+  // along the socket's x axis and -3 mm along its y axis: the offset reads
+  // (5, -3, 20) mm whatever the socket's yaw. The axes come from the socket's
+  // quaternion (w x y z) by the rotation matrix's columns:
+  //   x = (1 - 2(y^2 + z^2), 2(xy + wz), 2(xz - wy)), y = (2(xy - wz), 1 - 2(x^2 + z^2), 2(yz + wx)).
+  InsertionEnv env(GetInsertionTask(GetParam()));
+  for (uint64_t seed : {5u, 11u}) {
+    env.Reset(seed);
+    const auto q = env.socket_pose().quat;
+    const double w = q[0], x = q[1], y = q[2], z = q[3];
+    const std::array<double, 3> ex{1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)};
+    const std::array<double, 3> ey{2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)};
+    if (GetParam() == "drive") {
+      // The bay turns by up to 0.3 rad: a yaw that a frame mix-up would show
+      // (the model's own turn is pi, so x is near -world x).
+      ASSERT_GT(std::abs(ex[1]), 0.03) << "seed " << seed << ": the socket barely turned";
+    }
+    std::array<double, 3> shift{};
+    for (size_t k = 0; k < 3; ++k) shift[k] = 0.005 * ex[k] - 0.003 * ey[k];
+    ASSERT_LT(PlaceTips(env, 0.02, /*from_goal=*/true, shift), 2e-5);
+    const auto offset = env.TipOffsetFromGoal();
+    EXPECT_NEAR(offset[0], 0.005, 5e-5) << "seed " << seed;
+    EXPECT_NEAR(offset[1], -0.003, 5e-5) << "seed " << seed;
+    EXPECT_NEAR(offset[2], 0.020, 5e-5) << "seed " << seed;
+    // At the goal itself: nothing.
+    ASSERT_LT(PlaceTips(env, 0.0, /*from_goal=*/true), 2e-5);
+    for (double o : env.TipOffsetFromGoal()) EXPECT_NEAR(o, 0.0, 3e-5) << "seed " << seed;
+  }
 }
 
 TEST_P(RewardsTest, PressingOnPastTheGoalReachesTheFullShapedReward) {

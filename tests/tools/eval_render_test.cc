@@ -108,6 +108,71 @@ TEST_F(EvalRender, ZeroPolicyNeverInserts) {
   EXPECT_LT(j["mean_final_shaped"].get<double>(), 0.5);  // the plug stays up at the start pose
 }
 
+// The rows of an --episodes-csv file, split at commas (header dropped).
+std::vector<std::vector<std::string>> CsvRows(const std::string& path, std::string* header) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  std::getline(in, *header);
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    size_t start = 0;
+    for (size_t comma; (comma = line.find(',', start)) != std::string::npos; start = comma + 1) {
+      cells.push_back(line.substr(start, comma - start));
+    }
+    cells.push_back(line.substr(start));
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST_F(EvalRender, EpisodesCsvSaysHowAndWhereEachEpisodeEnded) {
+  const nlohmann::json j = EvalJson({"--policy", kPegPolicy, "--task", "peg", "--episodes", "10", "--seed", "1",
+                                     "--episodes-csv", Path("episodes.csv")});
+  std::string header;
+  const auto rows = CsvRows(Path("episodes.csv"), &header);
+  EXPECT_EQ(header, "episode,seed,success,steps,final_shaped,goal_distance_mm,offset_x_mm,offset_y_mm,offset_z_mm");
+  ASSERT_EQ(rows.size(), 10u);
+  int successes = 0;
+  double shaped = 0;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    ASSERT_EQ(r.size(), 9u) << i;
+    EXPECT_EQ(std::stoi(r[0]), static_cast<int>(i));
+    EXPECT_EQ(std::stoull(r[1]) - std::stoull(rows[0][1]), i);  // consecutive episode seeds
+    const bool success = r[2] == "1";
+    const int steps = std::stoi(r[3]);
+    const double goal_mm = std::stod(r[5]);
+    const double offset_mm = std::hypot(std::stod(r[6]), std::stod(r[7]), std::stod(r[8]));
+    successes += success ? 1 : 0;
+    shaped += std::stod(r[4]);
+    if (success) {
+      // Peg's goal: sum over its 2 sites of |g - x| < eps = 10 mm, so the mean
+      // tip-to-goal vector is shorter than 5 mm; success ends the episode early.
+      EXPECT_LT(goal_mm, 10.0) << i;
+      EXPECT_LE(offset_mm, 5.0 + 1e-3) << i;
+      EXPECT_LT(steps, 30) << i;
+    } else {
+      EXPECT_GE(goal_mm, 10.0) << i;
+      EXPECT_EQ(steps, 30) << i;  // ran to the 5 s limit
+    }
+  }
+  EXPECT_EQ(successes, j["successes"].get<int>());
+  EXPECT_NEAR(shaped / 10.0, j["mean_final_shaped"].get<double>(), 1e-5);
+
+  // An arm that never moves ends every episode where it started: well above
+  // the socket (start c ~ 0.38 m over peg's 2 sites: ~19 cm each).
+  EvalJson({"--policy", ZeroPolicy(35, 7, "zero.nn"), "--task", "peg", "--episodes", "3", "--episodes-csv",
+            Path("zero.csv")});
+  const auto zero = CsvRows(Path("zero.csv"), &header);
+  ASSERT_EQ(zero.size(), 3u);
+  for (const auto& r : zero) {
+    EXPECT_EQ(r[2], "0");
+    EXPECT_EQ(r[3], "30");
+    EXPECT_GT(std::stod(r[8]), 100.0);  // mm above the goal along the socket's axis
+  }
+}
+
 TEST_F(EvalRender, RepeatsTheTrainersFinalEvaluation) {
   // Behaviour cloning on the built-in slot task, stopped early: a policy that
   // inserts in some episodes (40% with this seed), made in a second. eval
@@ -126,6 +191,15 @@ TEST_F(EvalRender, RepeatsTheTrainersFinalEvaluation) {
   EXPECT_NEAR(j["mean_return"].get<double>(), summary["final_eval_mean_return"].get<double>(), 1e-4);
   EXPECT_NEAR(j["mean_final_shaped"].get<double>(), summary["final_eval_mean_shaped"].get<double>(), 1e-4);
   EXPECT_NEAR(j["mean_success_steps"].get<double>(), summary["steps_per_success"].get<double>(), 1e-9);
+  // The slot task has no socket: its episodes CSV leaves the goal and offset columns empty.
+  EvalJson({"--policy", Path("run/policy.nn"), "--task", "slot", "--episodes", "2", "--episodes-csv", Path("slot.csv")});
+  std::string header;
+  const auto rows = CsvRows(Path("slot.csv"), &header);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& r : rows) {
+    ASSERT_EQ(r.size(), 9u);
+    for (size_t k = 5; k < 9; ++k) EXPECT_EQ(r[k], "") << k;
+  }
 }
 
 TEST_F(EvalRender, EvalBadInputIsOneLineAndExit2) {
@@ -136,6 +210,10 @@ TEST_F(EvalRender, EvalBadInputIsOneLineAndExit2) {
   std::ofstream(Path("junk.nn")) << "not a network file\n";
   ExpectExit2({kDdpgfd, "eval", "--policy", Path("junk.nn")}, "not a ddpgfd network file");
   ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--episodes", "0"}, "--episodes");
+  ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--episodes-csv", Path("no/such/dir/e.csv")},
+              "--episodes-csv");
+  ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--robot", "--episodes-csv", Path("e.csv")},
+              "--episodes-csv: only in simulation");
   ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--robot"}, "--robot.key_file");
   ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--robot", "--robot.key_file", Path("no.keys")}, Path("no.keys"));
 }

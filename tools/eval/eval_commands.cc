@@ -25,6 +25,10 @@ EvalCommands::EvalCommands(CLI::App& app) {
   eval_cmd_->add_option("--reward", eval_reward_, "the reward of the mean return: sparse | shaped")
       ->capture_default_str()->check(CLI::IsMember({"sparse", "shaped"}));
   eval_cmd_->add_flag("--json", eval_json_, "print the result as one JSON object");
+  eval_cmd_->add_option("--episodes-csv", eval_.episodes_csv,
+                        "also write FILE: a row per episode (seed, success, steps, final shaped reward, and on the "
+                        "insertion tasks the goal distance and the plug's mean tip-to-goal offset x y z in the socket's "
+                        "frame, mm: where a policy that fails ends up)");
   eval_cmd_->add_flag("--robot", eval_robot_,
                       "through the safety gate: the arm (or the twin) instead of simulation; needs --robot.key_file");
   eval_cmd_->add_option("--robot.key_file", robot_.key_file, "--robot: robot-bus key file (the actor's key)");
@@ -65,6 +69,7 @@ int EvalCommands::RunEval() const {
     EvalOptions options = eval_;
     options.reward = eval_reward_ == "shaped" ? core::RewardKind::kShaped : core::RewardKind::kSparse;
     if (eval_robot_) {
+      if (!options.episodes_csv.empty()) throw StartupError("--episodes-csv: only in simulation, not with --robot");
       const RobotEvalResult r = EvaluateOnRobot(options, robot_);
       std::printf("%s\n", eval_json_ ? RobotEvalResultJson(options, r).dump().c_str() : FormatRobotEvalResult(options, r).c_str());
       return 0;

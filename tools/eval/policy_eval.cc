@@ -5,10 +5,12 @@
 #include <filesystem>
 #include <vector>
 
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "core/policy.h"
 #include "nn/mlp.h"
 #include "sim/environment.h"
+#include "sim/insertion_env.h"
 #include "tools/train/train_outputs.h"
 
 namespace ddpgfd::eval {
@@ -19,7 +21,34 @@ void EvalOptions::Validate() const {
   if (seed < 0) throw StartupError("--seed: must be >= 0");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(policy, ec)) throw StartupError("--policy: " + policy + " is not a file");
+  if (!episodes_csv.empty()) {
+    const std::filesystem::path dir = std::filesystem::absolute(episodes_csv).parent_path();
+    if (!std::filesystem::is_directory(dir, ec)) {
+      throw StartupError("--episodes-csv: " + episodes_csv + ": no directory " + dir.string());
+    }
+  }
 }
+
+namespace {
+
+// One CSV row of an episode's end; the goal and offset columns are empty
+// where the task has no socket (slot).
+std::string EpisodeRow(const train::EpisodeEnd& end, const sim::Environment& env) {
+  char row[256];
+  int n = std::snprintf(row, sizeof(row), "%d,%llu,%d,%d,%.6f", end.episode, static_cast<unsigned long long>(end.seed),
+                        end.success ? 1 : 0, end.steps, end.shaped);
+  if (const auto* insertion = dynamic_cast<const sim::InsertionEnv*>(&env)) {
+    const auto offset = insertion->TipOffsetFromGoal();
+    std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), ",%.3f,%.3f,%.3f,%.3f\n",
+                  1000.0 * insertion->ComputeRewards().goal_distance, 1000.0 * offset[0], 1000.0 * offset[1],
+                  1000.0 * offset[2]);
+  } else {
+    std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), ",,,,\n");
+  }
+  return row;
+}
+
+}  // namespace
 
 EvalResult EvaluatePolicy(const EvalOptions& options) {
   options.Validate();
@@ -33,7 +62,20 @@ EvalResult EvaluatePolicy(const EvalOptions& options) {
   EvalResult r;
   r.episodes = options.episodes;
   r.first_episode_seed = train::FinalEvaluationSeed(options.seed);
-  const train::CurvePoint p = train::Evaluate(c, act, *env, options.episodes, r.first_episode_seed, &r.mean_success_steps);
+  std::string csv = "episode,seed,success,steps,final_shaped,goal_distance_mm,offset_x_mm,offset_y_mm,offset_z_mm\n";
+  train::EpisodeEndFn on_end;
+  if (!options.episodes_csv.empty()) {
+    on_end = [&](const train::EpisodeEnd& end, const sim::Environment& e) { csv += EpisodeRow(end, e); };
+  }
+  const train::CurvePoint p =
+      train::Evaluate(c, act, *env, options.episodes, r.first_episode_seed, &r.mean_success_steps, on_end);
+  if (!options.episodes_csv.empty()) {
+    try {
+      WriteFileAtomically(options.episodes_csv, csv);
+    } catch (const std::runtime_error& e) {
+      throw StartupError(std::string("--episodes-csv: ") + e.what());
+    }
+  }
   r.success_rate = p.success_rate;
   r.successes = static_cast<int32_t>(std::lround(p.success_rate * options.episodes));
   r.mean_shaped = p.mean_shaped;

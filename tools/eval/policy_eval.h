@@ -19,6 +19,10 @@ struct EvalOptions {
   // repeats a run's summary.json on its policy.nn.
   int64_t seed = 1;
   core::RewardKind reward = core::RewardKind::kSparse;  // of mean_return
+  // Not empty: a CSV with one row per episode -- how it ended and, on the
+  // insertion tasks, where the plug ended against the goal in the socket's
+  // frame (InsertionEnv::TipOffsetFromGoal), in mm.
+  std::string episodes_csv;
 
   void Validate() const;  // throws StartupError naming the option
 };
@@ -35,7 +39,8 @@ struct EvalResult {
 
 // Runs the episodes with the project's evaluation loop (train::Evaluate, the
 // trainers' own). Throws StartupError naming the cause: an unknown task, a
-// policy file that is missing, unreadable or made for other sizes.
+// policy file that is missing, unreadable or made for other sizes, an
+// episodes CSV that cannot be written.
 EvalResult EvaluatePolicy(const EvalOptions& options);
 
 // One line for people, and the same as JSON (--json).

@@ -19,7 +19,7 @@ float TrainingReward(const TrainConfig& c, const sim::StepResult& r) {
 }
 
 CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& env, int episodes, uint64_t seed_base,
-                    double* success_steps) {
+                    double* success_steps, const EpisodeEndFn& on_end) {
   CurvePoint p;
   std::vector<float> action(static_cast<size_t>(env.act_dim()));
   int64_t steps_of_successes = 0;
@@ -38,6 +38,7 @@ CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& en
           ++successes;
           steps_of_successes += t + 1;
         }
+        if (on_end) on_end({e, seed_base + static_cast<uint64_t>(e), t + 1, r.success, r.shaped_reward}, env);
         break;
       }
     }

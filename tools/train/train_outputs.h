@@ -24,11 +24,22 @@ using ActFn = std::function<void(const std::vector<float>& obs, std::vector<floa
 uint64_t EvaluationSeed(int64_t run_seed);
 uint64_t FinalEvaluationSeed(int64_t run_seed);
 
+// How one evaluation episode ended; `env` still holds its last state.
+struct EpisodeEnd {
+  int episode = 0;  // 0, 1, ... within the evaluation
+  uint64_t seed = 0;
+  int steps = 0;
+  bool success = false;
+  double shaped = 0;  // shaped reward of the last step
+};
+using EpisodeEndFn = std::function<void(const EpisodeEnd& end, const sim::Environment& env)>;
+
 // `episodes` episodes of the deterministic policy (no noise) from seeds
 // seed_base, seed_base + 1, ... (disjoint from training). success_steps, when
-// given, gets the mean steps of the successful ones.
+// given, gets the mean steps of the successful ones; on_end, when given, is
+// called at each episode's end (`ddpgfd eval --episodes-csv`).
 CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& env, int episodes, uint64_t seed_base,
-                    double* success_steps = nullptr);
+                    double* success_steps = nullptr, const EpisodeEndFn& on_end = nullptr);
 
 // curve.csv, summary.json (with `extra`'s keys added) and curve.png (gnuplot) in c.out.
 void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nlohmann::json& extra);
