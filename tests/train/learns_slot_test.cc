@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/error.h"
 #include "nn/param_file.h"
 #include "msgs/demo_log.h"
 #include "tools/demos/demo_recorder.h"
@@ -126,6 +127,24 @@ TEST(LearnsSlot, TrainingFromADemonstrationLogEqualsRecordingInProcess) {
     FAIL();
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("not 'peg'"), std::string::npos) << e.what();
+  }
+  // A log of the task whose observations have another size (recorded by a
+  // build whose task observed more) is refused, naming both sizes.
+  core::DemoSet longer = demos::RecordDemos("slot", 3, 1);
+  for (auto& episode : longer.episodes) {
+    for (auto& step : episode.steps) step.s.push_back(0.0f);
+    episode.final_obs.push_back(0.0f);
+  }
+  const std::string longer_log = ::testing::TempDir() + "/ddpgfd_slot_demos_3.lcmlog";
+  msgs::WriteDemoLog(longer_log, longer, 3, 0.5f);
+  TrainConfig mismatched = in_process;
+  mismatched.demos = longer_log;
+  try {
+    Train(mismatched);
+    FAIL();
+  } catch (const StartupError& e) {
+    EXPECT_NE(std::string(e.what()).find("observations of 3 values"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'slot' observes 2"), std::string::npos) << e.what();
   }
 }
 

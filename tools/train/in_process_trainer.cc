@@ -61,6 +61,18 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
     demo_set = c.DemoCount() > 0 ? demos::RecordDemos(c.task, c.DemoCount(), static_cast<uint64_t>(c.seed))
                                  : msgs::ReadDemoLog(c.demos, c.task);
   }
+  // A log recorded with another observation (another build's task, another
+  // task's log renamed) would train on vectors of the wrong size: say so.
+  for (const auto& e : demo_set.episodes) {
+    for (const auto& step : e.steps) {
+      if (static_cast<int>(step.s.size()) != env->obs_dim() || static_cast<int>(step.a.size()) != env->act_dim()) {
+        throw StartupError("--demos: " + c.demos + " has observations of " + std::to_string(step.s.size()) +
+                           " values and actions of " + std::to_string(step.a.size()) + "; task '" + c.task +
+                           "' observes " + std::to_string(env->obs_dim()) + " and acts with " +
+                           std::to_string(env->act_dim()) + " (record them again: ddpgfd demos)");
+      }
+    }
+  }
   int64_t demo_steps = 0;
   for (const auto& e : demo_set.episodes) demo_steps += static_cast<int64_t>(e.steps.size());
   c.replay.demo_capacity = std::max<int64_t>(1, demo_steps);
