@@ -30,6 +30,21 @@ InsertionEnv::InsertionEnv(const InsertionTaskSpec& spec, const std::string& mod
   physics_per_control_ = static_cast<int>(std::lround(kControlPeriod / m->opt.timestep));
   socket_body_ = Id(m, mjOBJ_BODY, "socket", spec_.name);
   plug_body_ = Id(m, mjOBJ_BODY, spec_.plug_body, spec_.name);
+  // The arm's joints come first (Observe); after them the grasped part's
+  // (the clip's prongs; the cable's links, above its plug body) and the
+  // socket's, if it had any.
+  const auto in_socket = [&](int body) {
+    for (int b = body; b > 0; b = m->body_parentid[b]) {
+      if (b == socket_body_) return true;
+    }
+    return false;
+  };
+  for (int j = kArmDofs; j < m->njnt; ++j) {
+    if (m->jnt_type[j] == mjJNT_FREE || in_socket(m->jnt_bodyid[j])) continue;
+    const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+    plug_joints_.push_back(j);
+    plug_joint_names_.push_back(name != nullptr ? name : "joint" + std::to_string(j));
+  }
   for (const auto& s : spec_.tips) tips_.push_back(Id(m, mjOBJ_SITE, s, spec_.name));
   for (const auto& s : spec_.goals) goals_.push_back(Id(m, mjOBJ_SITE, s, spec_.name));
   for (const auto& s : spec_.openings) openings_.push_back(Id(m, mjOBJ_SITE, s, spec_.name));
@@ -205,6 +220,28 @@ std::array<double, 3> InsertionEnv::TipOffsetFromGoal() const {
     local[static_cast<size_t>(k)] = r[k] * world[0] + r[3 + k] * world[1] + r[6 + k] * world[2];
   }
   return local;
+}
+
+std::vector<double> InsertionEnv::PlugJointPositions() const {
+  const mjModel* m = model_.get();
+  const double* qpos = data_->qpos;
+  std::vector<double> positions;
+  positions.reserve(plug_joints_.size());
+  for (int j : plug_joints_) {
+    const double* q = qpos + m->jnt_qposadr[j];
+    switch (m->jnt_type[j]) {
+      case mjJNT_HINGE:
+      case mjJNT_SLIDE:
+        positions.push_back(q[0]);
+        break;
+      case mjJNT_BALL:  // unit quaternion (w, v): rotated by 2 atan2(|v|, |w|)
+        positions.push_back(2.0 * std::atan2(std::sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), std::abs(q[0])));
+        break;
+      default:  // free joints are left out in the constructor
+        break;
+    }
+  }
+  return positions;
 }
 
 std::vector<float> InsertionEnv::Observe() const {

@@ -3,6 +3,7 @@
 #include <array>
 #include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "sim/environment.h"
@@ -62,6 +63,13 @@ class InsertionEnv final : public Environment {
   // axis, > 0 above the goal). What tells a stuck policy's resting place
   // (`ddpgfd eval --episodes-csv`): on the socket's top, off to one side.
   std::array<double, 3> TipOffsetFromGoal() const;
+  // The grasped part's own joints (the clip's prong hinges, the cable's ball
+  // joints between the flange and the plug; none on a rigid plug), in the model's order, and where each is now: a
+  // hinge's angle (rad), a slide's travel (m), a ball joint's rotation angle
+  // from its reference (rad). What the observation does not report and a
+  // stuck clip is decided by (`ddpgfd eval --trace`).
+  const std::vector<std::string>& plug_joint_names() const { return plug_joint_names_; }
+  std::vector<double> PlugJointPositions() const;
 
   const InsertionTaskSpec& spec() const { return spec_; }
   const mjModel* model() const { return model_.get(); }
@@ -117,6 +125,8 @@ class InsertionEnv final : public Environment {
   int steps_ = 0;
   int socket_body_ = -1, plug_body_ = -1;
   std::vector<int> tips_, goals_, openings_;
+  std::vector<int> plug_joints_;  // past the arm's, not the socket's, not free
+  std::vector<std::string> plug_joint_names_;
   std::array<double, 3> socket_pos0_{};
   std::array<double, 4> socket_quat0_{};
   bool measured_ = false;  // Observe reports measured_tau_ (SetMeasuredArm)

@@ -363,6 +363,63 @@ TEST(DemoStyleTest, DriveDemonstrationsAreSlowHesitantAndImpreciseYetSucceed) {
   EXPECT_LT(f.off / n, 0.0015);
 }
 
+TEST(PlugJointsTest, ClipsProngsSpreadOverTheRibAndCablesBallJointsReadAsAngles) {
+  // Drive's plug is rigid; peg's spins about its axis (peg_plug.xml).
+  InsertionEnv drive(GetInsertionTask("drive"));
+  drive.Reset(1);
+  EXPECT_TRUE(drive.plug_joint_names().empty());
+  EXPECT_TRUE(drive.PlugJointPositions().empty());
+  InsertionEnv peg(GetInsertionTask("peg"));
+  peg.Reset(1);
+  EXPECT_EQ(peg.plug_joint_names(), std::vector<std::string>{"plug_spin"});
+  EXPECT_EQ(peg.PlugJointPositions().size(), 1u);
+  // Clip (clip_plug.xml): two prongs on hinges about y, springs at rest at
+  // springref -0.1 (prong_p, at +x) and +0.1 rad (prong_n), so each tip leans
+  // 4 mm inward and the inner faces (3 mm thick prongs, hinges 12 mm apart)
+  // are 1 mm apart. Inserted, they straddle the 4 mm rib (clip_socket.xml's
+  // post): 3 mm more between the tips, ~0.075 rad on 40 mm prongs, less what
+  // MuJoCo's soft contacts let in (<= 0.5 mm a side): >= 0.05 rad together,
+  // and neither bent inward (prong_p up from -0.1, prong_n down from +0.1).
+  InsertionEnv clip(GetInsertionTask("clip"));
+  ASSERT_EQ(clip.plug_joint_names(), (std::vector<std::string>{"prong_p", "prong_n"}));
+  clip.Reset(3);
+  for (int t = 0; t < 3; ++t) clip.Step(std::vector<float>(InsertionEnv::kArmDofs, 0.0f));  // in free air: the springs settle
+  std::vector<double> rest = clip.PlugJointPositions();
+  ASSERT_EQ(rest.size(), 2u);
+  EXPECT_NEAR(rest[0], -0.1, 0.01);
+  EXPECT_NEAR(rest[1], 0.1, 0.01);
+  InsertionDemonstrator demo(GetInsertionTask("clip"));
+  int inserted = 0;
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    const DemoEpisode e = RunDemo(clip, demo, seed);
+    if (!e.steps.back().success) continue;
+    ++inserted;
+    const std::vector<double> q = clip.PlugJointPositions();
+    const double out_p = q[0] - rest[0], out_n = rest[1] - q[1];
+    EXPECT_GT(out_p, 0.0) << "seed " << seed;
+    EXPECT_GT(out_n, 0.0) << "seed " << seed;
+    EXPECT_GT(out_p + out_n, 0.05) << "seed " << seed << ": " << q[0] << " " << q[1];
+  }
+  EXPECT_GE(inserted, 4);
+  // Cable (cable_plug.xml): 20 links on ball joints between the flange and the plug. A ball's quaternion (w, v) is
+  // a turn by 2 acos(|w|); (-w, -v) is the same turn.
+  InsertionEnv cable(GetInsertionTask("cable"));
+  ASSERT_EQ(cable.plug_joint_names().size(), 20u);
+  EXPECT_EQ(cable.plug_joint_names().back(), "cable19");
+  EXPECT_EQ(cable.plug_joint_names().front(), "cable0");
+  cable.Reset(1);
+  const int adr = cable.model()->jnt_qposadr[mj_name2id(cable.model(), mjOBJ_JOINT, "cable0")];
+  double* q = cable.mutable_data()->qpos + adr;
+  for (double sign : {1.0, -1.0}) {
+    // 0.3 rad about the unit axis (0.6, 0, 0.8).
+    q[0] = sign * std::cos(0.15);
+    q[1] = sign * 0.6 * std::sin(0.15);
+    q[2] = 0.0;
+    q[3] = sign * 0.8 * std::sin(0.15);
+    EXPECT_NEAR(cable.PlugJointPositions()[0], 0.3, 1e-9) << "sign " << sign;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Tasks, InsertionTaskTest, ::testing::Values("peg", "drive", "clip", "cable"));
 
 }  // namespace

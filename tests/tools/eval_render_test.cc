@@ -202,6 +202,54 @@ TEST_F(EvalRender, RepeatsTheTrainersFinalEvaluation) {
   }
 }
 
+TEST_F(EvalRender, TraceHasARowPerStepEndingWhereTheEpisodesCsvSays) {
+  EvalJson({"--policy", kPegPolicy, "--task", "peg", "--episodes", "4", "--seed", "1", "--episodes-csv",
+            Path("ends.csv"), "--trace", Path("trace.csv")});
+  std::string header;
+  const auto ends = CsvRows(Path("ends.csv"), &header);
+  const auto trace = CsvRows(Path("trace.csv"), &header);
+  // Peg's one joint of its own, its spin about its axis, after the offsets.
+  EXPECT_EQ(header,
+            "episode,step,a0,a1,a2,a3,a4,a5,a6,shaped,success,goal_distance_mm,offset_x_mm,offset_y_mm,offset_z_mm,"
+            "plug_spin");
+  ASSERT_EQ(ends.size(), 4u);
+  size_t row = 0;
+  for (size_t e = 0; e < ends.size(); ++e) {
+    const int steps = std::stoi(ends[e][3]);
+    for (int t = 0; t < steps; ++t, ++row) {
+      ASSERT_LT(row, trace.size());
+      const auto& r = trace[row];
+      ASSERT_EQ(r.size(), 16u) << row;
+      EXPECT_EQ(std::stoi(r[0]), static_cast<int>(e));
+      EXPECT_EQ(std::stoi(r[1]), t);
+      for (size_t k = 2; k < 9; ++k) EXPECT_LE(std::abs(std::stod(r[k])), 1.0) << row;  // the actor's tanh
+      const bool last = t == steps - 1;
+      // Success ends the episode: only its last step can say 1.
+      EXPECT_EQ(r[10], last ? ends[e][2] : "0") << row;
+      if (last) {  // the episode's end, as the episodes CSV reports it
+        EXPECT_NEAR(std::stod(r[9]), std::stod(ends[e][4]), 1e-5);
+        for (size_t k = 0; k < 4; ++k) EXPECT_EQ(r[11 + k], ends[e][5 + k]) << row;
+      }
+    }
+  }
+  EXPECT_EQ(row, trace.size());  // nothing after the last episode's last step
+
+  // Clip's prongs are named after the offsets. An arm that never moves holds
+  // the clip in free air: every action 0, the prongs at their springs' rest
+  // (clip_plug.xml: springref -0.1 and +0.1 rad), 30 steps per episode.
+  EvalJson({"--policy", ZeroPolicy(35, 7, "zero.nn"), "--task", "clip", "--episodes", "2", "--trace",
+            Path("clip.csv")});
+  const auto clip = CsvRows(Path("clip.csv"), &header);
+  EXPECT_EQ(header.substr(header.size() - 16), ",prong_p,prong_n");
+  ASSERT_EQ(clip.size(), 60u);
+  for (const auto& r : clip) {
+    ASSERT_EQ(r.size(), 17u);
+    for (size_t k = 2; k < 9; ++k) EXPECT_EQ(std::stod(r[k]), 0.0);
+    EXPECT_NEAR(std::stod(r[15]), -0.1, 0.01);
+    EXPECT_NEAR(std::stod(r[16]), 0.1, 0.01);
+  }
+}
+
 TEST_F(EvalRender, EvalBadInputIsOneLineAndExit2) {
   ExpectExit2({kDdpgfd, "eval", "--policy", Path("missing.nn"), "--task", "peg"}, Path("missing.nn"));
   ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--task", "slot"}, "do not fit the task");
@@ -212,6 +260,9 @@ TEST_F(EvalRender, EvalBadInputIsOneLineAndExit2) {
   ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--episodes", "0"}, "--episodes");
   ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--episodes-csv", Path("no/such/dir/e.csv")},
               "--episodes-csv");
+  ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--trace", Path("no/such/dir/t.csv")}, "--trace");
+  ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--robot", "--trace", Path("t.csv")},
+              "--trace: only in simulation");
   ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--robot", "--episodes-csv", Path("e.csv")},
               "--episodes-csv: only in simulation");
   ExpectExit2({kDdpgfd, "eval", "--policy", kPegPolicy, "--robot"}, "--robot.key_file");

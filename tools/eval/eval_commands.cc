@@ -29,6 +29,11 @@ EvalCommands::EvalCommands(CLI::App& app) {
                         "also write FILE: a row per episode (seed, success, steps, final shaped reward, and on the "
                         "insertion tasks the goal distance and the plug's mean tip-to-goal offset x y z in the socket's "
                         "frame, mm: where a policy that fails ends up)");
+  eval_cmd_->add_option("--trace", eval_.trace,
+                        "also write FILE: a row per step of every episode (the action a0.., the shaped reward, success, "
+                        "and on the insertion tasks the goal distance, the tip-to-goal offset x y z in the socket's "
+                        "frame in mm, and the plug's own joints by name, e.g. clip's prong hinges in rad: how a policy "
+                        "that fails moves)");
   eval_cmd_->add_flag("--robot", eval_robot_,
                       "through the safety gate: the arm (or the twin) instead of simulation; needs --robot.key_file");
   eval_cmd_->add_option("--robot.key_file", robot_.key_file, "--robot: robot-bus key file (the actor's key)");
@@ -70,6 +75,7 @@ int EvalCommands::RunEval() const {
     options.reward = eval_reward_ == "shaped" ? core::RewardKind::kShaped : core::RewardKind::kSparse;
     if (eval_robot_) {
       if (!options.episodes_csv.empty()) throw StartupError("--episodes-csv: only in simulation, not with --robot");
+      if (!options.trace.empty()) throw StartupError("--trace: only in simulation, not with --robot");
       const RobotEvalResult r = EvaluateOnRobot(options, robot_);
       std::printf("%s\n", eval_json_ ? RobotEvalResultJson(options, r).dump().c_str() : FormatRobotEvalResult(options, r).c_str());
       return 0;

@@ -21,10 +21,11 @@ void EvalOptions::Validate() const {
   if (seed < 0) throw StartupError("--seed: must be >= 0");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(policy, ec)) throw StartupError("--policy: " + policy + " is not a file");
-  if (!episodes_csv.empty()) {
-    const std::filesystem::path dir = std::filesystem::absolute(episodes_csv).parent_path();
+  for (const auto& [flag, file] : {std::pair{"--episodes-csv", &episodes_csv}, std::pair{"--trace", &trace}}) {
+    if (file->empty()) continue;
+    const std::filesystem::path dir = std::filesystem::absolute(*file).parent_path();
     if (!std::filesystem::is_directory(dir, ec)) {
-      throw StartupError("--episodes-csv: " + episodes_csv + ": no directory " + dir.string());
+      throw StartupError(std::string(flag) + ": " + *file + ": no directory " + dir.string());
     }
   }
 }
@@ -48,6 +49,51 @@ std::string EpisodeRow(const train::EpisodeEnd& end, const sim::Environment& env
   return row;
 }
 
+// The trace's header: the columns of TraceRow.
+std::string TraceHeader(const sim::Environment& env) {
+  std::string header = "episode,step";
+  for (int i = 0; i < env.act_dim(); ++i) header += ",a" + std::to_string(i);
+  header += ",shaped,success,goal_distance_mm,offset_x_mm,offset_y_mm,offset_z_mm";
+  if (const auto* insertion = dynamic_cast<const sim::InsertionEnv*>(&env)) {
+    for (const std::string& name : insertion->plug_joint_names()) header += "," + name;
+  }
+  return header + "\n";
+}
+
+// One step: the action, then the state it led to (offsets in mm, the plug's
+// joints in rad; empty where the task has no socket).
+std::string TraceRow(const train::EpisodeStep& step, const sim::Environment& env) {
+  std::string row = std::to_string(step.episode) + "," + std::to_string(step.step);
+  char cell[64];
+  for (float a : step.action) {
+    std::snprintf(cell, sizeof(cell), ",%.4f", a);
+    row += cell;
+  }
+  std::snprintf(cell, sizeof(cell), ",%.6f,%d", step.result.shaped_reward, step.result.success ? 1 : 0);
+  row += cell;
+  if (const auto* insertion = dynamic_cast<const sim::InsertionEnv*>(&env)) {
+    const auto offset = insertion->TipOffsetFromGoal();
+    std::snprintf(cell, sizeof(cell), ",%.3f,%.3f,%.3f,%.3f", 1000.0 * insertion->ComputeRewards().goal_distance,
+                  1000.0 * offset[0], 1000.0 * offset[1], 1000.0 * offset[2]);
+    row += cell;
+    for (double q : insertion->PlugJointPositions()) {
+      std::snprintf(cell, sizeof(cell), ",%.4f", q);
+      row += cell;
+    }
+  } else {
+    row += ",,,,";
+  }
+  return row + "\n";
+}
+
+void WriteOutput(const char* flag, const std::string& path, const std::string& text) {
+  try {
+    WriteFileAtomically(path, text);
+  } catch (const std::runtime_error& e) {
+    throw StartupError(std::string(flag) + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 EvalResult EvaluatePolicy(const EvalOptions& options) {
@@ -63,19 +109,18 @@ EvalResult EvaluatePolicy(const EvalOptions& options) {
   r.episodes = options.episodes;
   r.first_episode_seed = train::FinalEvaluationSeed(options.seed);
   std::string csv = "episode,seed,success,steps,final_shaped,goal_distance_mm,offset_x_mm,offset_y_mm,offset_z_mm\n";
-  train::EpisodeEndFn on_end;
+  std::string trace = TraceHeader(*env);
+  train::EvaluationHooks hooks;
   if (!options.episodes_csv.empty()) {
-    on_end = [&](const train::EpisodeEnd& end, const sim::Environment& e) { csv += EpisodeRow(end, e); };
+    hooks.on_end = [&](const train::EpisodeEnd& end, const sim::Environment& e) { csv += EpisodeRow(end, e); };
+  }
+  if (!options.trace.empty()) {
+    hooks.on_step = [&](const train::EpisodeStep& step, const sim::Environment& e) { trace += TraceRow(step, e); };
   }
   const train::CurvePoint p =
-      train::Evaluate(c, act, *env, options.episodes, r.first_episode_seed, &r.mean_success_steps, on_end);
-  if (!options.episodes_csv.empty()) {
-    try {
-      WriteFileAtomically(options.episodes_csv, csv);
-    } catch (const std::runtime_error& e) {
-      throw StartupError(std::string("--episodes-csv: ") + e.what());
-    }
-  }
+      train::Evaluate(c, act, *env, options.episodes, r.first_episode_seed, &r.mean_success_steps, hooks);
+  if (!options.episodes_csv.empty()) WriteOutput("--episodes-csv", options.episodes_csv, csv);
+  if (!options.trace.empty()) WriteOutput("--trace", options.trace, trace);
   r.success_rate = p.success_rate;
   r.successes = static_cast<int32_t>(std::lround(p.success_rate * options.episodes));
   r.mean_shaped = p.mean_shaped;

@@ -23,6 +23,10 @@ struct EvalOptions {
   // insertion tasks, where the plug ended against the goal in the socket's
   // frame (InsertionEnv::TipOffsetFromGoal), in mm.
   std::string episodes_csv;
+  // Not empty: a CSV with one row per step of every episode -- the action,
+  // the shaped reward, the tip-to-goal offset and the plug's own joints
+  // (InsertionEnv::PlugJointPositions): how a policy moves where it fails.
+  std::string trace;
 
   void Validate() const;  // throws StartupError naming the option
 };
@@ -40,7 +44,7 @@ struct EvalResult {
 // Runs the episodes with the project's evaluation loop (train::Evaluate, the
 // trainers' own). Throws StartupError naming the cause: an unknown task, a
 // policy file that is missing, unreadable or made for other sizes, an
-// episodes CSV that cannot be written.
+// episodes CSV or a trace that cannot be written.
 EvalResult EvaluatePolicy(const EvalOptions& options);
 
 // One line for people, and the same as JSON (--json).

@@ -19,7 +19,7 @@ float TrainingReward(const TrainConfig& c, const sim::StepResult& r) {
 }
 
 CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& env, int episodes, uint64_t seed_base,
-                    double* success_steps, const EpisodeEndFn& on_end) {
+                    double* success_steps, const EvaluationHooks& hooks) {
   CurvePoint p;
   std::vector<float> action(static_cast<size_t>(env.act_dim()));
   int64_t steps_of_successes = 0;
@@ -32,13 +32,14 @@ CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& en
       const auto r = env.Step(action);
       ret += TrainingReward(c, r);
       obs = r.obs;
+      if (hooks.on_step) hooks.on_step({e, t, action, r}, env);
       if (sim::EndOfEpisode(r, c.reward, /*stop_at_goal=*/true).over) {  // success is what is measured
         p.mean_shaped += r.shaped_reward;
         if (r.success) {
           ++successes;
           steps_of_successes += t + 1;
         }
-        if (on_end) on_end({e, seed_base + static_cast<uint64_t>(e), t + 1, r.success, r.shaped_reward}, env);
+        if (hooks.on_end) hooks.on_end({e, seed_base + static_cast<uint64_t>(e), t + 1, r.success, r.shaped_reward}, env);
         break;
       }
     }

@@ -32,14 +32,26 @@ struct EpisodeEnd {
   bool success = false;
   double shaped = 0;  // shaped reward of the last step
 };
-using EpisodeEndFn = std::function<void(const EpisodeEnd& end, const sim::Environment& env)>;
+// One step of an evaluation episode: the action taken at step `step` (0, 1,
+// ...) and what came of it; `env` holds the state after it.
+struct EpisodeStep {
+  int episode = 0;
+  int step = 0;
+  const std::vector<float>& action;
+  const sim::StepResult& result;
+};
+// What `ddpgfd eval --episodes-csv` and `--trace` write, called as the
+// episodes run; either may be empty.
+struct EvaluationHooks {
+  std::function<void(const EpisodeEnd& end, const sim::Environment& env)> on_end;
+  std::function<void(const EpisodeStep& step, const sim::Environment& env)> on_step;
+};
 
 // `episodes` episodes of the deterministic policy (no noise) from seeds
 // seed_base, seed_base + 1, ... (disjoint from training). success_steps, when
-// given, gets the mean steps of the successful ones; on_end, when given, is
-// called at each episode's end (`ddpgfd eval --episodes-csv`).
+// given, gets the mean steps of the successful ones.
 CurvePoint Evaluate(const TrainConfig& c, const ActFn& act, sim::Environment& env, int episodes, uint64_t seed_base,
-                    double* success_steps = nullptr, const EpisodeEndFn& on_end = nullptr);
+                    double* success_steps = nullptr, const EvaluationHooks& hooks = {});
 
 // curve.csv, summary.json (with `extra`'s keys added) and curve.png (gnuplot) in c.out.
 void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nlohmann::json& extra);
