@@ -21,6 +21,7 @@ void ReplayConfig::Validate() const {
   if (!(initial_priority > 0.0)) throw StartupError("replay.initial_priority: must be > 0");
   if (!(min_priority > 0.0)) throw StartupError("replay.min_priority: must be > 0");
   if (!(max_priority >= initial_priority)) throw StartupError("replay.max_priority: must be >= initial_priority");
+  if (!(demo_fraction >= 0.0 && demo_fraction < 1.0)) throw StartupError("replay.demo_fraction: must be in [0, 1)");
 }
 
 PrioritizedReplay::PrioritizedReplay(ReplayConfig config)
@@ -91,36 +92,61 @@ void PrioritizedReplay::Prefetch(int64_t slot) const {
 bool PrioritizedReplay::Sample(int batch_size, double beta, std::mt19937_64& rng, ReplaySample& out,
                                bool demos_only) {
   std::lock_guard lock(mutex_);
-  const int64_t n_items = demos_only ? num_demos_ : num_demos_ + num_agent_;
-  if (n_items == 0 || batch_size <= 0) return false;
-  const double total = demos_only ? tree_.PrefixSum(num_demos_) : tree_.Total();
-  if (!(total > 0.0)) return false;
+  if (batch_size <= 0 || num_demos_ + num_agent_ == 0 || (demos_only && num_demos_ == 0)) return false;
+  const double total = tree_.Total(), demo_mass = tree_.PrefixSum(num_demos_);
+  const Stratum demos{batch_size, 0.0, demo_mass, 0, num_demos_, num_demos_};
+  const Stratum all{batch_size, 0.0, total, 0, config_.demo_capacity + num_agent_, num_demos_ + num_agent_};
+  Stratum strata[2];
+  int n_strata = 1;
+  if (demos_only) {
+    strata[0] = demos;
+  } else if (config_.demo_fraction > 0.0 && num_demos_ > 0 && num_agent_ > 0 && batch_size >= 2) {
+    const int from_demos =
+        std::clamp(static_cast<int>(std::lround(config_.demo_fraction * batch_size)), 1, batch_size - 1);
+    strata[0] = demos;
+    strata[0].count = from_demos;
+    strata[1] = {batch_size - from_demos, demo_mass, total - demo_mass, config_.demo_capacity,
+                 config_.demo_capacity + num_agent_, num_agent_};
+    n_strata = 2;
+  } else {
+    strata[0] = all;
+  }
+  for (int k = 0; k < n_strata; ++k) {
+    if (!(strata[k].mass > 0.0)) return false;
+  }
   out.keys.resize(static_cast<size_t>(batch_size));
   out.probabilities.resize(static_cast<size_t>(batch_size));
   out.batch.Resize(config_.obs_dim, config_.act_dim, batch_size);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const double segment = total / batch_size;
-  // Stratified: one draw from each of batch_size equal slices of the mass.
+  // Stratified: one draw from each of `count` equal slices of the stratum's mass.
   targets_.resize(static_cast<size_t>(batch_size));
   slots_.resize(static_cast<size_t>(batch_size));
-  for (int i = 0; i < batch_size; ++i) {
-    targets_[static_cast<size_t>(i)] = std::min((i + unit(rng)) * segment, total * (1.0 - 1e-12));
+  for (int k = 0, i = 0; k < n_strata; ++k) {
+    const Stratum& st = strata[k];
+    const double segment = st.mass / st.count, last = st.mass_begin + st.mass * (1.0 - 1e-12);
+    for (int j = 0; j < st.count; ++j, ++i) {
+      targets_[static_cast<size_t>(i)] = std::min(st.mass_begin + (j + unit(rng)) * segment, last);
+    }
   }
   tree_.FindBatch(targets_.data(), batch_size, slots_.data());
   double max_weight = 0.0;
   constexpr int kPrefetchAhead = 8;  // slots whose rows are being fetched while one is copied
   for (int i = 0; i < std::min(kPrefetchAhead, batch_size); ++i) Prefetch(slots_[static_cast<size_t>(i)]);
-  for (int i = 0; i < batch_size; ++i) {
-    if (i + kPrefetchAhead < batch_size) Prefetch(slots_[static_cast<size_t>(i) + kPrefetchAhead]);
-    int64_t slot = slots_[static_cast<size_t>(i)];
-    if (demos_only && slot >= num_demos_) slot = num_demos_ - 1;  // rounding at the region edge
-    const double p = tree_.Get(slot) / total;                          // P(i)
-    const double w = std::pow(static_cast<double>(n_items) * p, -beta);  // (N P(i))^-beta
-    max_weight = std::max(max_weight, w);
-    out.keys[static_cast<size_t>(i)] = {slot, generation_[static_cast<size_t>(slot)]};
-    out.probabilities[static_cast<size_t>(i)] = p;
-    out.batch.weight[i] = static_cast<float>(w);
-    CopyOut(slot, i, out.batch);
+  for (int k = 0, i = 0; k < n_strata; ++k) {
+    const Stratum& st = strata[k];
+    const double share = static_cast<double>(st.count) / batch_size;
+    for (int j = 0; j < st.count; ++j, ++i) {
+      if (i + kPrefetchAhead < batch_size) Prefetch(slots_[static_cast<size_t>(i) + kPrefetchAhead]);
+      // Rounding at a region's edge can land a target on the neighbour's slot.
+      const int64_t slot = std::clamp(slots_[static_cast<size_t>(i)], st.first_slot, st.end_slot - 1);
+      const double p = tree_.Get(slot) / st.mass;                              // P_r(i)
+      const double w = std::pow(static_cast<double>(st.n_items) * p, -beta);  // (N_r P_r(i))^-beta
+      max_weight = std::max(max_weight, w);
+      out.keys[static_cast<size_t>(i)] = {slot, generation_[static_cast<size_t>(slot)]};
+      out.probabilities[static_cast<size_t>(i)] = share * p;
+      out.batch.weight[i] = static_cast<float>(w);
+      CopyOut(slot, i, out.batch);
+    }
   }
   out.batch.weight /= static_cast<float>(max_weight);  // normalised by the largest
   counters_.sampled += batch_size;

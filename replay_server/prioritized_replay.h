@@ -23,6 +23,11 @@ struct ReplayConfig {
   double min_priority = 1e-8;      // a zero priority is stored as this (never unsampleable)
   double max_priority = std::numeric_limits<double>::infinity();  // updates above it are refused (rejected_priorities)
   int64_t rebuild_every = 1'000'000;  // tree writes between Rebuild()s (drift)
+  // Not the paper's (RLPD, Ball et al. 2023: 0.5): the share of every batch
+  // drawn from the demonstration region, the rest from the agent region, each
+  // by priority within its region. 0: one prioritized draw over both (the
+  // paper's), where the demonstrations' share falls as the agent region grows.
+  double demo_fraction = 0.0;
 
   void Validate() const;  // throws StartupError naming the field
 };
@@ -55,7 +60,14 @@ class PrioritizedReplay {
   ReplayKey Add(const Transition& t);
 
   // batch_size items, stratified over [0, total) (or over the demonstrations
-  // only); false when there is nothing to sample.
+  // only); false when there is nothing to sample. With demo_fraction f > 0 and
+  // both regions filled, round(f * batch_size) items (at least one of each)
+  // come from the demonstrations and the rest from the agent region, each
+  // stratified over its own region's mass. Then the importance weight is the
+  // region's own, (N_r * P_r(i))^-beta with P_r(i) = p_i^alpha / sum_r: it
+  // undoes the prioritization within the region but keeps the fixed share (a
+  // weight over the mixture would, at beta = 1, cancel the share in the
+  // expected gradient). `probabilities` holds each item's per-draw P(i).
   bool Sample(int batch_size, double beta, std::mt19937_64& rng, ReplaySample& out, bool demos_only = false);
 
   enum class UpdateResult { kApplied, kStale, kRejected };
@@ -81,6 +93,13 @@ class PrioritizedReplay {
   void SetPriority(int64_t slot, double priority);
   void CopyOut(int64_t slot, int column, TransitionBatch& batch) const;
   void Prefetch(int64_t slot) const;  // the rows CopyOut will read
+  // A stretch of the batch drawn from slots [first_slot, end_slot), whose
+  // leaves sum to mass and start at mass_begin in the tree's prefix order.
+  struct Stratum {
+    int count = 0;
+    double mass_begin = 0, mass = 0;
+    int64_t first_slot = 0, end_slot = 0, n_items = 0;
+  };
 
   ReplayConfig config_;
   mutable std::mutex mutex_;

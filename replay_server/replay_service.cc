@@ -24,6 +24,7 @@ void ReplayServiceConfig::Validate() const {
   if (!(gamma >= 0.0 && gamma <= 1.0)) throw StartupError("gamma: must be in [0, 1]");
   if (capacity < 1 || capacity >= (int64_t{1} << 31)) throw StartupError("capacity: must be in [1, 2^31)");
   if (!(alpha >= 0.0 && alpha <= 1.0)) throw StartupError("alpha: must be in [0, 1]");
+  if (!(demo_fraction >= 0.0 && demo_fraction < 1.0)) throw StartupError("demo_fraction: must be in [0, 1)");
   if (seed < 0) throw StartupError("seed: must be >= 0");
   RequireSeconds("snapshot_every_s", snapshot_every_s);
   RequireSeconds("stats_every_s", stats_every_s);
@@ -49,6 +50,9 @@ void RegisterReplayServiceConfig(ConfigRegistry& r, ReplayServiceConfig& c) {
   r.AddEnum("reward", &c.reward, core::RewardKindNames(), "reward the demonstrations carry into training");
   r.Add("capacity", &c.capacity, "agent transitions kept (FIFO)");
   r.Add("alpha", &c.alpha, "priority exponent");
+  r.Add("demo_fraction", &c.demo_fraction,
+        "not the paper's (RLPD): share of every batch drawn from the demonstrations, weighted per region (0: one "
+        "prioritized draw over both, the paper's)");
   r.Add("seed", &c.seed, "seed of the sampler");
   r.Add("rate_limiter.replay_ratio", &c.rate_limiter.replay_ratio, "learner updates per agent transition (0: off)");
   r.Add("rate_limiter.min_size", &c.rate_limiter.min_size, "agent transitions before the first training sample");
@@ -124,6 +128,7 @@ void ReplayService::LoadDemos() {
   rc.capacity = config_.capacity;
   rc.demo_capacity = std::max<int64_t>(1, demo_steps);
   rc.alpha = config_.alpha;
+  rc.demo_fraction = config_.demo_fraction;
   rc.max_priority = config_.max_priority;
   rc.Validate();
   config_.obs_dim = obs_dim;

@@ -35,6 +35,7 @@ struct ReplayServiceConfig {
   core::RewardKind reward = core::RewardKind::kSparse;
   int64_t capacity = 1'000'000;  // agent transitions kept (FIFO)
   double alpha = 0.3;
+  double demo_fraction = 0.0;    // not the paper's: each batch's share of demonstrations (0: one draw over both)
   int64_t seed = 1;              // the sampler's stream: DeriveSeed(seed, "replay-sampler")
   RateLimiterConfig rate_limiter;
   // Persistence: DIR/transitions.lcmlog (every ingested batch) and

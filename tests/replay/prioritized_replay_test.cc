@@ -8,8 +8,10 @@
 #include <cmath>
 #include <mutex>
 #include <set>
+#include <string>
 #include <thread>
 
+#include "common/error.h"
 #include "replay_server/sum_tree.h"
 
 namespace ddpgfd::replay {
@@ -130,6 +132,119 @@ TEST(PrioritizedReplay, ImportanceWeightsAreExact) {
   }
   ASSERT_TRUE(replay.Sample(8, 0.0, rng, s));  // beta 0: no correction
   for (int i = 0; i < 8; ++i) EXPECT_FLOAT_EQ(s.batch.weight[i], 1.0f);
+}
+
+// demo_fraction (RLPD's fixed share): the counts per region are fixed, and the
+// weights undo the priorities within a region only.
+ReplayConfig WithDemoFraction(ReplayConfig c, double f) {
+  c.demo_fraction = f;
+  return c;
+}
+
+TEST(DemoFraction, EveryBatchTakesItsShareFromEachRegionWhateverTheirSizes) {
+  // 10 demonstrations against 990 agent items, all at priority 1: one draw
+  // over both gives the demonstrations 1% of a batch; f = 0.5 gives 32 of 64.
+  PrioritizedReplay replay(WithDemoFraction(Config(990, 10, 0.3), 0.5));
+  for (int d = 0; d < 10; ++d) ASSERT_TRUE(replay.AddDemo(Make(1000.0f + static_cast<float>(d), true)));
+  for (int i = 0; i < 990; ++i) replay.Add(Make(static_cast<float>(i)));
+  std::mt19937_64 rng(7);
+  ReplaySample s;
+  for (int b = 0; b < 20; ++b) {
+    ASSERT_TRUE(replay.Sample(64, 1.0, rng, s));
+    int demos = 0;
+    std::set<int64_t> demo_slots;
+    for (int i = 0; i < 64; ++i) {
+      const bool demo = s.batch.is_demo[i] == 1.0f;
+      demos += demo;
+      EXPECT_EQ(demo, s.keys[static_cast<size_t>(i)].slot < 10);
+      EXPECT_EQ(demo, s.batch.r[i] >= 1000.0f);  // the data travels with its key
+      if (demo) demo_slots.insert(s.keys[static_cast<size_t>(i)].slot);
+      // Equal priorities within each region: every weight is 1, where one
+      // weight over the mixture would give the demonstrations
+      // (1000 * 0.5 / 10)^-1 / (1000 * 0.5 / 990)^-1 = 1/99 of the agent's.
+      EXPECT_FLOAT_EQ(s.batch.weight[i], 1.0f);
+      EXPECT_NEAR(s.probabilities[static_cast<size_t>(i)], demo ? 0.5 / 10 : 0.5 / 990, 1e-12);
+    }
+    EXPECT_EQ(demos, 32);
+    EXPECT_EQ(demo_slots.size(), 10u);  // stratified: 32 draws over 10 equal demos reach all
+  }
+  ASSERT_TRUE(replay.Sample(5, 1.0, rng, s));  // lround(2.5) = 3 from the demonstrations
+  int demos = 0;
+  for (int i = 0; i < 5; ++i) demos += s.batch.is_demo[i] == 1.0f;
+  EXPECT_EQ(demos, 3);
+  ASSERT_TRUE(replay.Sample(64, 1.0, rng, s, /*demos_only=*/true));  // pre-training: demonstrations only
+  for (int i = 0; i < 64; ++i) EXPECT_FLOAT_EQ(s.batch.is_demo[i], 1.0f);
+}
+
+TEST(DemoFraction, WeightsArePerRegionAndDrawsFollowThePriorityWithinIt) {
+  // alpha 1. Demonstrations at p = 1 and 3: P_D = 1/4, 3/4, N_D = 2, so
+  // w = (2/4)^-1 = 2 and (6/4)^-1 = 2/3. Agent items at p = 1 and 1: w = 1.
+  // Normalised by the largest (2): 1, 1/3, 1/2, 1/2.
+  PrioritizedReplay replay(WithDemoFraction(Config(2, 2, 1.0), 0.5));
+  const ReplayKey d1 = *replay.AddDemo(Make(1000, true)), d3 = *replay.AddDemo(Make(1001, true));
+  replay.UpdatePriority(d1, 1.0);
+  replay.UpdatePriority(d3, 3.0);
+  replay.UpdatePriority(replay.Add(Make(0)), 1.0);
+  replay.UpdatePriority(replay.Add(Make(1)), 1.0);
+  std::mt19937_64 rng(9);
+  ReplaySample s;
+  int64_t count_d1 = 0, count_d3 = 0, count_agent = 0;
+  bool saw_d1 = false;
+  for (int b = 0; b < 2000; ++b) {
+    ASSERT_TRUE(replay.Sample(8, 1.0, rng, s));
+    for (int i = 0; i < 8; ++i) {
+      const int64_t slot = s.keys[static_cast<size_t>(i)].slot;
+      const float w = s.batch.weight[i];
+      const double prob = s.probabilities[static_cast<size_t>(i)];
+      if (slot == d1.slot) {
+        ++count_d1, saw_d1 = true;
+        EXPECT_FLOAT_EQ(w, 1.0f);
+        EXPECT_NEAR(prob, 0.5 * 0.25, 1e-12);
+      } else if (slot == d3.slot) {
+        ++count_d3;
+        EXPECT_NEAR(prob, 0.5 * 0.75, 1e-12);
+      } else {
+        ++count_agent;
+        EXPECT_NEAR(prob, 0.5 * 0.5, 1e-12);
+      }
+    }
+    // Normalised by the batch's largest weight: 1/3 and 1/2 once d1 is in it.
+    for (int i = 0; i < 8 && saw_d1; ++i) {
+      const int64_t slot = s.keys[static_cast<size_t>(i)].slot;
+      if (slot == d3.slot) {
+        EXPECT_NEAR(s.batch.weight[i], 1.0 / 3, 1e-6);
+      } else if (slot >= 2) {
+        EXPECT_NEAR(s.batch.weight[i], 0.5, 1e-6);
+      }
+    }
+    saw_d1 = false;
+  }
+  EXPECT_EQ(count_d1 + count_d3, count_agent);  // 4 and 4 of every 8
+  // Stratified over the demonstrations' mass 4: each batch's 4 draws take
+  // exactly one d1 (the slice [0, 1)) and three d3.
+  EXPECT_EQ(count_d1, 2000);
+  EXPECT_EQ(count_d3, 6000);
+}
+
+TEST(DemoFraction, FallsBackToOneDrawUntilBothRegionsHoldItemsAndRejectsBadValues) {
+  PrioritizedReplay replay(WithDemoFraction(Config(8, 4, 0.3), 0.5));
+  std::mt19937_64 rng(2);
+  ReplaySample s;
+  replay.Add(Make(7));  // no demonstrations yet: every item from the agent region
+  ASSERT_TRUE(replay.Sample(4, 1.0, rng, s));
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(s.keys[static_cast<size_t>(i)].slot, 4);
+  PrioritizedReplay demos_only(WithDemoFraction(Config(8, 4, 0.3), 0.5));
+  demos_only.AddDemo(Make(1000, true));  // no agent items yet (before acting)
+  ASSERT_TRUE(demos_only.Sample(4, 1.0, rng, s));
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(s.keys[static_cast<size_t>(i)].slot, 0);
+  for (double bad : {-0.1, 1.0, std::nan("")}) {
+    try {
+      PrioritizedReplay r(WithDemoFraction(Config(8, 4, 0.3), bad));
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const StartupError& e) {
+      EXPECT_NE(std::string(e.what()).find("replay.demo_fraction"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(PrioritizedReplay, DemonstrationsSurviveTenTimesCapacityOfAgentInserts) {

@@ -188,6 +188,22 @@ TEST(LearnsSlot, PolicyFileCarriesTheObservationNormalizer) {
   EXPECT_EQ(networks[1].network.spec().sizes, (std::vector<int>{2, 32, 16, 2}));
 }
 
+TEST(LearnsSlot, DemoFractionFixesTheDemonstrationsShareOfEveryBatch) {
+  // --replay.demo_fraction 0.75: 48 of every 64 items are demonstrations
+  // (the progress line's "demos" is the latest batch's share), where one
+  // prioritized draw lets the share follow the regions' masses.
+  TrainConfig c = Budget();
+  c.env_steps = 400;
+  c.eval_every = 200;
+  c.eval_episodes = 1;
+  c.final_eval_episodes = 1;
+  c.replay.demo_fraction = 0.75;
+  std::vector<std::string> lines;
+  Train(c, [&](const std::string& line) { lines.push_back(line); });
+  ASSERT_EQ(lines.size(), 3u);  // steps 0, 200, 400
+  for (size_t i = 1; i < lines.size(); ++i) EXPECT_NE(lines[i].find("demos 0.75 "), std::string::npos) << lines[i];
+}
+
 TEST(LearnsSlot, BadConfigNamesTheFlag) {
   {
     // Enumerations are parsed once, from the flag: an unknown name is refused there.
@@ -207,10 +223,13 @@ TEST(LearnsSlot, BadConfigNamesTheFlag) {
     }
   }
   for (const auto& [field, expect] : std::vector<std::pair<std::string, std::string>>{
-           {"demos", "--demos"}, {"hidden", "--hidden"}}) {
+           {"demos", "--demos"}, {"hidden", "--hidden"}, {"demo_fraction", "--replay.demo_fraction: must be in [0, 1)"},
+           {"demo_fraction without demos", "--replay.demo_fraction needs demonstrations"}}) {
     TrainConfig bad = Budget();
     if (field == "demos") bad.demos = "/no/such/demos.lcmlog";
     if (field == "hidden") bad.hidden = {64, 0};
+    if (field == "demo_fraction") bad.replay.demo_fraction = 1.0;
+    if (field == "demo_fraction without demos") bad.replay.demo_fraction = 0.5, bad.demos = "0";
     try {
       Train(bad);
       ADD_FAILURE() << field;

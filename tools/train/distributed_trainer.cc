@@ -255,7 +255,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   std::vector<std::string> replay_args{replay_bin, "--task", c.task, "--obs_dim", std::to_string(env->obs_dim()),
                                        "--act_dim", std::to_string(env->act_dim()), "--n_step", n_step, "--gamma", gamma,
                                        "--reward", reward, "--capacity", std::to_string(c.replay.capacity),
-                                       "--alpha", Str(c.replay.alpha),
+                                       "--alpha", Str(c.replay.alpha), "--demo_fraction", Str(c.replay.demo_fraction),
                                        "--rate_limiter.replay_ratio", std::to_string(c.updates_per_step),
                                        "--rate_limiter.min_size", std::to_string(c.batch), "--seed", std::to_string(c.seed),
                                        "--data_dir", c.out + "/replay"};

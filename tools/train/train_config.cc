@@ -28,6 +28,10 @@ void TrainConfig::Validate() const {
   if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("--noise: must be in [0, 10]");
   if (pretrain_updates < 0) throw StartupError("--pretrain-updates: must be >= 0");
   if (!(beta >= 0.0 && beta <= 1.0)) throw StartupError("--beta: must be in [0, 1]");
+  if (!(replay.demo_fraction >= 0.0 && replay.demo_fraction < 1.0)) {
+    throw StartupError("--replay.demo_fraction: must be in [0, 1)");
+  }
+  if (replay.demo_fraction > 0.0 && !HasDemos()) throw StartupError("--replay.demo_fraction needs demonstrations (--demos)");
   if (eval_every < 1) throw StartupError("--eval-every: must be >= 1");
   if (eval_episodes < 1) throw StartupError("--eval-episodes: must be >= 1");
   if (final_eval_episodes < 1) throw StartupError("--final-eval-episodes: must be >= 1");
@@ -66,6 +70,9 @@ void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
   learner::RegisterDdpgfdConfig(r, c.learner);
   r.Add("replay.capacity", &c.replay.capacity, "agent transitions kept (FIFO)");
   r.Add("replay.alpha", &c.replay.alpha, "priority exponent");
+  r.Add("replay.demo_fraction", &c.replay.demo_fraction,
+        "not the paper's (RLPD): share of every minibatch drawn from the demonstrations, importance-weighted per "
+        "region (0: one prioritized draw over both, the paper's)");
 }
 
 }  // namespace ddpgfd::train

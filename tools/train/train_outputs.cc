@@ -98,7 +98,8 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
         {"eps", c.learner.eps}, {"eps_demo", c.learner.eps_demo}, {"target_period", c.learner.target_period},
         {"tau", c.learner.tau}, {"bc_weight", c.learner.bc_weight}, {"bc_halflife", c.learner.bc_halflife}, {"q_filter", c.learner.q_filter},
         {"critics", c.learner.critics},
-        {"critic_layer_norm", c.learner.critic_layer_norm}, {"alpha", c.replay.alpha}, {"replay_capacity", c.replay.capacity},
+        {"critic_layer_norm", c.learner.critic_layer_norm}, {"alpha", c.replay.alpha}, {"demo_fraction", c.replay.demo_fraction},
+        {"replay_capacity", c.replay.capacity},
         {"task_defaults", c.task_defaults}}}};
   for (const auto& [key, value] : extra.items()) summary[key] = value;
   std::ofstream(c.out + "/summary.json") << summary.dump(2) << '\n';
