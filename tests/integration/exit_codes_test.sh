@@ -76,6 +76,10 @@ expect_exit2 "replay, per-learner queue over the whole" "max_pending_requests_pe
   --max_pending_requests_per_learner 5
 expect_exit2 "actor, a zero version window" "max_version_jump" \
   "$build/actor/ddpgfd-actor" "${inproc[@]}" --task slot --max_version_jump 0
+expect_exit2 "replay, every batch from the demonstrations" "demo_fraction" \
+  "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --demo_fraction 1
+expect_exit2 "train, a demonstration share without demonstrations" "--replay.demo_fraction needs demonstrations" \
+  "$build/tools/ddpgfd" train --no-demos --replay.demo_fraction 0.5 --out "$tmp/run"
 expect_exit2 "replay, data_dir is a file" "data_dir" \
   "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --data_dir "$tmp/a-file"
 expect_exit2 "replay, capacity 1e10" "capacity" \
