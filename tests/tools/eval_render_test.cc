@@ -209,17 +209,20 @@ TEST_F(EvalRender, TraceHasARowPerStepEndingWhereTheEpisodesCsvSays) {
   const auto ends = CsvRows(Path("ends.csv"), &header);
   const auto trace = CsvRows(Path("trace.csv"), &header);
   // Peg's one joint of its own, its spin about its axis, after the offsets.
+  // The file holds the critic ddpgfd train kept: Q(s, a) and dQ/da last.
   EXPECT_EQ(header,
             "episode,step,a0,a1,a2,a3,a4,a5,a6,shaped,success,goal_distance_mm,offset_x_mm,offset_y_mm,offset_z_mm,"
-            "plug_spin");
+            "plug_spin,q,dq_da0,dq_da1,dq_da2,dq_da3,dq_da4,dq_da5,dq_da6");
   ASSERT_EQ(ends.size(), 4u);
   size_t row = 0;
+  int inserted = 0;
   for (size_t e = 0; e < ends.size(); ++e) {
     const int steps = std::stoi(ends[e][3]);
     for (int t = 0; t < steps; ++t, ++row) {
       ASSERT_LT(row, trace.size());
       const auto& r = trace[row];
-      ASSERT_EQ(r.size(), 16u) << row;
+      ASSERT_EQ(r.size(), 24u) << row;
+      inserted += t == steps - 1 && ends[e][2] == "1";
       EXPECT_EQ(std::stoi(r[0]), static_cast<int>(e));
       EXPECT_EQ(std::stoi(r[1]), t);
       for (size_t k = 2; k < 9; ++k) EXPECT_LE(std::abs(std::stod(r[k])), 1.0) << row;  // the actor's tanh
@@ -233,6 +236,7 @@ TEST_F(EvalRender, TraceHasARowPerStepEndingWhereTheEpisodesCsvSays) {
     }
   }
   EXPECT_EQ(row, trace.size());  // nothing after the last episode's last step
+  EXPECT_GE(inserted, 2);  // the policy inserts 94% of the time (above)
 
   // Clip's prongs are named after the offsets. An arm that never moves holds
   // the clip in free air: every action 0, the prongs at their springs' rest
@@ -248,6 +252,51 @@ TEST_F(EvalRender, TraceHasARowPerStepEndingWhereTheEpisodesCsvSays) {
     EXPECT_NEAR(std::stod(r[15]), -0.1, 0.01);
     EXPECT_NEAR(std::stod(r[16]), 0.1, 0.01);
   }
+}
+
+TEST_F(EvalRender, TraceQAndItsActionGradientAreTheCriticsAtTheStepsAction) {
+  // Peg's actor beside a hand-made critic, non-linear in the action and blind
+  // to the observation:
+  //   Q = 0.2 + 0.3 relu(a0 + 0.5 a1) - 0.7 relu(-a1 + 2 a6 + 0.1)
+  //   dQ/da = 0.3 [h0 > 0] (1, 0.5, 0, 0, 0, 0, 0) - 0.7 [h1 > 0] (0, -1, 0, 0, 0, 0, 2)
+  // worked out here from the trace's own action columns.
+  std::vector<nn::LoadedNetwork> peg = nn::LoadNetworks(kPegPolicy);
+  nn::Mlp critic(nn::MlpSpec{{42, 2, 1}}, 1);
+  critic.params().setZero();
+  auto& p = critic.params();
+  p[35] = 1.0f, p[36] = 0.5f;                  // W1 row 0, action columns
+  p[42 + 36] = -1.0f, p[42 + 41] = 2.0f;       // W1 row 1
+  p[84] = 0.0f, p[85] = 0.1f;                  // b1
+  p[86] = 0.3f, p[87] = -0.7f, p[88] = 0.2f;  // W2, b2
+  const nn::Mlp& normalizer = peg[0].name == "normalizer" ? peg[0].network : peg[1].network;
+  const nn::Mlp& actor = peg[0].name == "actor" ? peg[0].network : peg[1].network;
+  nn::SaveNetworks(Path("hand-critic.nn"),
+                   {{"normalizer", &normalizer, nullptr}, {"actor", &actor, nullptr}, {"critic", &critic, nullptr}});
+  EvalJson({"--policy", Path("hand-critic.nn"), "--task", "peg", "--episodes", "2", "--trace", Path("q.csv")});
+  std::string header;
+  const auto rows = CsvRows(Path("q.csv"), &header);
+  ASSERT_GE(rows.size(), 2u);
+  int checked = 0;
+  for (const auto& r : rows) {
+    ASSERT_EQ(r.size(), 24u);
+    double a[7];
+    for (int i = 0; i < 7; ++i) a[i] = std::stod(r[2 + static_cast<size_t>(i)]);
+    const double h0 = a[0] + 0.5 * a[1], h1 = -a[1] + 2 * a[6] + 0.1;
+    if (std::abs(h0) < 1e-3 || std::abs(h1) < 1e-3) continue;  // at a kink the 4-decimal action decides
+    const double q = 0.2 + 0.3 * std::max(h0, 0.0) - 0.7 * std::max(h1, 0.0);
+    EXPECT_NEAR(std::stod(r[16]), q, 1e-3);
+    const double g0 = h0 > 0 ? 0.3 : 0.0, g1 = h1 > 0 ? -0.7 : 0.0;
+    const double grad[7] = {g0, 0.5 * g0 - g1, 0, 0, 0, 0, 2 * g1};
+    for (size_t i = 0; i < 7; ++i) EXPECT_NEAR(std::stod(r[17 + i]), grad[i], 1e-5) << i;
+    ++checked;
+  }
+  EXPECT_GE(checked, static_cast<int>(rows.size()) / 2);
+  // A critic made for another task's sizes is refused.
+  nn::Mlp wrong(nn::MlpSpec{{40, 2, 1}}, 1);
+  nn::SaveNetworks(Path("wrong-critic.nn"),
+                   {{"normalizer", &normalizer, nullptr}, {"actor", &actor, nullptr}, {"critic", &wrong, nullptr}});
+  ExpectExit2({kDdpgfd, "eval", "--policy", Path("wrong-critic.nn"), "--task", "peg", "--trace", Path("t.csv")},
+              "its critic does not fit the task");
 }
 
 TEST_F(EvalRender, EvalBadInputIsOneLineAndExit2) {

@@ -32,8 +32,9 @@ EvalCommands::EvalCommands(CLI::App& app) {
   eval_cmd_->add_option("--trace", eval_.trace,
                         "also write FILE: a row per step of every episode (the action a0.., the shaped reward, success, "
                         "and on the insertion tasks the goal distance, the tip-to-goal offset x y z in the socket's "
-                        "frame in mm, and the plug's own joints by name, e.g. clip's prong hinges in rad: how a policy "
-                        "that fails moves)");
+                        "frame in mm, and the plug's own joints by name, e.g. clip's prong hinges in rad; when the policy "
+                        "file holds the critic, as ddpgfd train's does, Q(s, a) and dQ/da0..: how a policy that fails "
+                        "moves, and whether its critic is flat there)");
   eval_cmd_->add_flag("--robot", eval_robot_,
                       "through the safety gate: the arm (or the twin) instead of simulation; needs --robot.key_file");
   eval_cmd_->add_option("--robot.key_file", robot_.key_file, "--robot: robot-bus key file (the actor's key)");

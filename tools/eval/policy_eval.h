@@ -25,7 +25,8 @@ struct EvalOptions {
   std::string episodes_csv;
   // Not empty: a CSV with one row per step of every episode -- the action,
   // the shaped reward, the tip-to-goal offset and the plug's own joints
-  // (InsertionEnv::PlugJointPositions): how a policy moves where it fails.
+  // (InsertionEnv::PlugJointPositions), and Q(s, a) and dQ/da from the
+  // file's critic when it holds one: how a policy moves where it fails.
   std::string trace;
 
   void Validate() const;  // throws StartupError naming the option
