@@ -222,7 +222,13 @@ TEST_F(EvalRender, TraceHasARowPerStepEndingWhereTheEpisodesCsvSays) {
       ASSERT_LT(row, trace.size());
       const auto& r = trace[row];
       ASSERT_EQ(r.size(), 24u) << row;
-      inserted += t == steps - 1 && ends[e][2] == "1";
+      // The sparse reward pays +10 for the step that inserts and ends the
+      // episode there (docs/SIMULATION.md): a critic that learned peg values
+      // that step's action near 10.
+      if (t == steps - 1 && ends[e][2] == "1") {
+        ++inserted;
+        EXPECT_NEAR(std::stod(r[16]), 10.0, 2.0) << row;
+      }
       EXPECT_EQ(std::stoi(r[0]), static_cast<int>(e));
       EXPECT_EQ(std::stoi(r[1]), t);
       for (size_t k = 2; k < 9; ++k) EXPECT_LE(std::abs(std::stod(r[k])), 1.0) << row;  // the actor's tanh
