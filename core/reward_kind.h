@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -22,6 +23,23 @@ inline std::string_view Name(RewardKind kind) { return kind == RewardKind::kSpar
 // sparse reward it is; under the shaped reward it is not, or succeeding would
 // be worth less than hovering near the goal (docs/SIMULATION.md).
 inline bool EndsOnSuccess(RewardKind kind) { return kind == RewardKind::kSparse; }
+
+// The sparse reward of reaching the goal (the paper's +10; every other step pays 0).
+inline constexpr float kSparseGoalReward = 10.0f;
+
+// The discounted returns a run can see under a reward, the bounds of any true
+// Q(s, a): sparse, a single +10 that ends the episode, else 0, so [0, 10]
+// whatever gamma; shaped, at most 1 a step and never terminal, so
+// [0, 1 / (1 - gamma)] (infinite at gamma 1). Clipping the critic's targets to
+// them (learner.target_clip) keeps an over-estimating bootstrap from feeding
+// on itself.
+struct ReturnBounds {
+  float lo = 0.0f, hi = 0.0f;
+};
+inline ReturnBounds PossibleReturns(RewardKind kind, float gamma) {
+  if (kind == RewardKind::kSparse) return {0.0f, kSparseGoalReward};
+  return {0.0f, gamma < 1.0f ? 1.0f / (1.0f - gamma) : std::numeric_limits<float>::infinity()};
+}
 
 // The training reward of one step.
 inline float TrainingReward(RewardKind kind, float sparse, float shaped) {

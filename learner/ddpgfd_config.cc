@@ -21,6 +21,9 @@ void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
         "with bc_weight: clone a demonstration only where Q(s, a_demo) > Q(s, pi(s)) (Nair et al. 2018)");
   r.Add("learner.critics", &c.critics,
         "not the paper's: 2 = clipped double Q (TD3): bootstrap from the smaller of two critics' targets (1: off)");
+  r.Add("learner.target_clip", &c.target_clip,
+        "not the paper's: clip the critic's targets to the returns the reward allows ([0, 10] sparse, "
+        "[0, 1/(1-gamma)] shaped)");
   r.Add("learner.critic_layer_norm", &c.critic_layer_norm, "layer norm before each hidden ReLU of the critic");
   r.Add("learner.kernels", &c.kernels,
         "x86-64 level of the network kernels: auto (the widest this CPU runs) | x86-64 | x86-64-v2 | x86-64-v3 | x86-64-v4");

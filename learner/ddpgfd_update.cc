@@ -31,6 +31,11 @@ void DdpgfdConfig::ValidateHyperparameters() const {
   if (!(bc_weight >= 0.0f && std::isfinite(bc_weight))) throw StartupError("learner.bc_weight: must be >= 0");
   if (!(bc_halflife >= 0.0 && std::isfinite(bc_halflife))) throw StartupError("learner.bc_halflife: must be >= 0");
   if (critics != 1 && critics != 2) throw StartupError("learner.critics: must be 1 or 2");
+  if (target_clip && !std::isfinite(core::PossibleReturns(reward, gamma).hi)) {
+    throw StartupError("learner.target_clip: the " + std::string(core::Name(reward)) +
+                       " reward's returns have no upper bound at learner.gamma " + std::to_string(gamma) +
+                       " (clip needs gamma < 1)");
+  }
   if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
     throw StartupError("learner.kernels: " + problem);
   }
@@ -64,7 +69,8 @@ DdpgfdLearner::DdpgfdLearner(const DdpgfdConfig& config)
     : config_((config.Validate(), config)),
       actor_(ActorSpec(config_), DeriveSeed(config_.seed, "actor-init")),
       target_actor_(actor_),
-      actor_adam_(actor_.params().size(), {config_.actor_lr}) {
+      actor_adam_(actor_.params().size(), {config_.actor_lr}),
+      target_bounds_(core::PossibleReturns(config_.reward, config_.gamma)) {
   // Critic 0 keeps the one critic's seed: a 1-critic learner is what it was.
   critics_.reserve(static_cast<size_t>(config_.critics));
   critics_.emplace_back(CriticSpec(config_), DeriveSeed(config_.seed, "critic-init"), config_.critic_lr);
@@ -147,6 +153,11 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
     TargetValue(batch.s_n, target_qn_);
     target_qn_ = batch.n_step_return +
                  batch.gamma_n.cwiseProduct((1.0f - batch.n_step_done.array()).matrix()).cwiseProduct(target_qn_);
+  }
+  // Not the paper's (learner.target_clip): no target above or below what any return can be.
+  if (config_.target_clip) {
+    target_q1_ = target_q1_.cwiseMax(target_bounds_.lo).cwiseMin(target_bounds_.hi);
+    if (config_.use_n_step) target_qn_ = target_qn_.cwiseMax(target_bounds_.lo).cwiseMin(target_bounds_.hi);
   }
 
   // Critics, each on the same targets (the metrics are critic 0's).

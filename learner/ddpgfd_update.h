@@ -6,6 +6,7 @@
 
 #include "nn/adam.h"
 #include "nn/mlp.h"
+#include "core/reward_kind.h"
 #include "core/transition.h"
 
 namespace ddpgfd::learner {
@@ -49,6 +50,16 @@ struct DdpgfdConfig {
   // Against the over-estimate the max over actions feeds back into the
   // bootstrap; docs/RESULTS.md measures it.
   int critics = 1;
+  // Not the paper's: clip both critic targets, R_1 and R_n, to the returns
+  // the reward allows (core::PossibleReturns: [0, 10] sparse, [0, 1/(1-gamma)]
+  // shaped), as HER's implementation clips its targets to [-1/(1-gamma), 0]
+  // (Andrychowicz et al. 2017). The bootstrap Q'(s', pi'(s')) is the max over
+  // actions of an estimate, so it errs upwards, and an over-estimate fed back
+  // grows without the reward ever paying it (a clip run's Q reached 23.5 with
+  // no return above 10, and never learned); docs/RESULTS.md measures it.
+  bool target_clip = false;
+  // The reward the transitions carry; only target_clip reads it.
+  core::RewardKind reward = core::RewardKind::kSparse;
   // The network kernels' x86-64 level (nn/isa_kernels.h): a level's name
   // (tests compare levels), or "auto": the process's choice, which is the
   // widest this CPU runs unless something selected another. Process-wide: the
@@ -150,6 +161,7 @@ class DdpgfdLearner {
   nn::MlpWorkspace actor_ws_, target_actor_ws_, act_ws_;
   nn::Matrix critic_in_, target_in_, dq_, dpi_, grad_a_;
   nn::Vector target_q1_, target_qn_, target_k_, td1_, q_stored_;
+  core::ReturnBounds target_bounds_;  // with target_clip: what the targets are clipped to
 };
 
 }  // namespace ddpgfd::learner

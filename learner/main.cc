@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
                "empty: none");
   registry.Add("hidden", &hidden, "hidden layer widths of actor and critic");
   registry.Add("seed", &seed, "seed of the network initialisation");
+  registry.AddEnum("reward", &learner_config.reward, core::RewardKindNames(),
+                   "the reward the replay's transitions carry (bounds learner.target_clip)");
   const ServiceSpec spec{"ddpgfd-learner",
                          "The DDPGfD learner: pre-trains on demonstrations, then learns from prioritized minibatches "
                          "it requests from ddpgfd-replay, sends priorities back, publishes versioned policy weights, "

@@ -199,7 +199,7 @@ InsertionEnv::Rewards InsertionEnv::ComputeRewards() const {
   }
   r.goal_distance = goal;
   r.success = goal < spec_.sparse_eps;
-  r.sparse = r.success ? 10.0 : 0.0;
+  r.sparse = r.success ? core::kSparseGoalReward : 0.0;
   r.shaped = ShapedReward(spec_, goal, opening_to_goal, to_opening);
   return r;
 }

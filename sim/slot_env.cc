@@ -49,7 +49,7 @@ StepResult SlotEnv::Step(const std::vector<float>& action) {
   r.success = y_ <= kGoalDepth;
   r.terminated = r.success;
   r.truncated = steps_ >= kMaxSteps;
-  r.sparse_reward = r.success ? 10.0f : 0.0f;
+  r.sparse_reward = r.success ? core::kSparseGoalReward : 0.0f;
   r.shaped_reward = Shaped(x_, y_);
   return r;
 }

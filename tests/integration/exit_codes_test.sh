@@ -38,6 +38,17 @@ for mode in "" --distributed; do
     "$build/tools/ddpgfd" train $mode --task peg --demos 100 --learner.kernels sse9 --out "$tmp/run-kernels"
   [[ ! -e "$tmp/run-kernels" ]] || { echo "FAIL: train $mode wrote $tmp/run-kernels before refusing" >&2; exit 1; }
 done
+# Shaped returns have no upper bound at gamma 1: nothing to clip the critic's targets to.
+for mode in "" --distributed; do
+  expect_exit2 "train $mode, a target clip without a bound" "learner.target_clip: the shaped reward's returns have no upper bound" \
+    "$build/tools/ddpgfd" train $mode --task peg --reward shaped --demos 100 --learner.gamma 1 --learner.target_clip true \
+    --out "$tmp/run-clip"
+  [[ ! -e "$tmp/run-clip" ]] || { echo "FAIL: train $mode wrote $tmp/run-clip before refusing" >&2; exit 1; }
+done
+expect_exit2 "learner, a target clip without a bound" "learner.target_clip" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward shaped --learner.gamma 1 --learner.target_clip true
+expect_exit2 "learner, unknown reward" "sparse | shaped" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward dense
 expect_exit2 "replay, bad n_step" "n_step" "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --n_step 0
 expect_exit2 "replay, unknown reward" "sparse | shaped" \
   "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward dense

@@ -350,6 +350,57 @@ TEST(DdpgfdUpdate, TerminalStatesDoNotBootstrap) {
   EXPECT_NEAR(m.ln, 0.5 * (10 - q) * (10 - q) / 2, 1e-4);
 }
 
+// learner.target_clip on the critic Q(s, a) = 4 s (grad_a Q = 0, so each
+// priority is delta_1^2 + eps (+ eps_D)), HandBatch's weights made 1 and its
+// item 1 not terminal, s' and s_n chosen so that targets fall on both sides of
+// the bounds. Sparse, gamma 0.9: bounds [0, 10].
+//   item 0: R_1 = 0 + 0.9 Q'(3) = 10.8 -> 10;  R_n = 0.5 + 0.5 Q'(4) = 8.5 (inside);  Q(s, a) = 4
+//   item 1: R_1 = 0 + 0.9 Q'(-1) = -3.6 -> 0;  R_n = 0 + 0.25 Q'(-2) = -2 -> 0;      Q(s, a) = -4
+// Shaped, gamma 0.8: bounds [0, 1 / 0.2] = [0, 5]; R_1 = 9.6 -> 5 and -3.2 -> 0, R_n = 8.5 -> 5 and -2 -> 0.
+TEST(DdpgfdUpdate, TargetClipBoundsBothTargetsByTheReturnsTheRewardAllows) {
+  auto batch = HandBatch();
+  batch.r << 0.0f, 0.0f;
+  batch.s_next << 3.0f, -1.0f;
+  batch.done << 0.0f, 0.0f;
+  batch.n_step_return << 0.5f, 0.0f;
+  batch.s_n << 4.0f, -2.0f;
+  batch.n_step_done << 0.0f, 0.0f;
+  batch.weight << 1.0f, 1.0f;
+  struct Case {
+    bool clip;
+    core::RewardKind reward;
+    float gamma;
+    double y1[2], yn[2];
+  };
+  const Case cases[] = {
+      {false, core::RewardKind::kSparse, 0.9f, {10.8, -3.6}, {8.5, -2.0}},  // the paper's: no clip
+      {true, core::RewardKind::kSparse, 0.9f, {10.0, 0.0}, {8.5, 0.0}},
+      {true, core::RewardKind::kShaped, 0.8f, {5.0, 0.0}, {5.0, 0.0}},
+  };
+  const double q[] = {4.0, -4.0}, demo[] = {1, 0};
+  for (const Case& k : cases) {
+    DdpgfdConfig c = HandConfig();
+    c.target_clip = k.clip;
+    c.reward = k.reward;
+    c.gamma = k.gamma;
+    DdpgfdLearner learner(c);
+    learner.mutable_actor().params() << 0.5f, 0.1f;
+    learner.mutable_critic().params() << 4.0f, 0.0f, 0.0f;
+    learner.SyncTargets();
+    std::vector<double> priorities;
+    const UpdateMetrics m = learner.Update(batch, &priorities);
+    double l1 = 0, ln = 0;
+    for (int i = 0; i < 2; ++i) {
+      l1 += (k.y1[i] - q[i]) * (k.y1[i] - q[i]) / 2;        // L1 = mean (R_1 - Q)^2
+      ln += 0.5 * (k.yn[i] - q[i]) * (k.yn[i] - q[i]) / 2;  // Ln = mean 1/2 (R_n - Q)^2
+      EXPECT_NEAR(priorities[static_cast<size_t>(i)], (k.y1[i] - q[i]) * (k.y1[i] - q[i]) + 1e-3 + 0.1 * demo[i], 1e-4)
+          << "clip " << k.clip << " gamma " << k.gamma << " item " << i;
+    }
+    EXPECT_NEAR(m.l1, l1, 1e-4) << "clip " << k.clip << " gamma " << k.gamma;
+    EXPECT_NEAR(m.ln, ln, 1e-4) << "clip " << k.clip << " gamma " << k.gamma;
+  }
+}
+
 // A run is reproducible only if its numbers do not depend on where malloc
 // placed the learner: the same learner built eight times, each in new memory
 // after a block of another size takes the same three updates to the same
@@ -422,6 +473,18 @@ TEST(DdpgfdConfig, BadValuesNameTheField) {
         << critics;
   }
   EXPECT_EQ(ValidationError([](DdpgfdConfig& c) { c.critics = 2; }), "");
+  // Shaped returns reach 1 / (1 - gamma): no bound at gamma 1; sparse ones stop at 10 whatever gamma.
+  EXPECT_NE(ValidationError([](DdpgfdConfig& c) {
+              c.target_clip = true;
+              c.reward = core::RewardKind::kShaped;
+              c.gamma = 1.0f;
+            }).find("learner.target_clip"),
+            std::string::npos);
+  EXPECT_EQ(ValidationError([](DdpgfdConfig& c) {
+              c.target_clip = true;
+              c.gamma = 1.0f;
+            }),
+            "");
 }
 
 }  // namespace

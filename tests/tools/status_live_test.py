@@ -106,6 +106,7 @@ try:
     if pid == 0:
         os.execv(ddpgfd, [ddpgfd, "status", "--refresh-s", "0.5", "--silence-s", "2", "--no-robot"])
     screen = b""
+    CLEAR = b"\x1b[H\x1b[2J"
 
     def read_for(seconds):
         global screen
@@ -118,10 +119,16 @@ try:
                 except OSError:
                     return
 
+    def last_complete_frame():
+        # The frame after the last clear-screen may still be arriving when read_for stops (CI once saw
+        # its header and two of five rows), so read the last frame that another redraw followed.
+        frames = screen.split(CLEAR)
+        return frames[-2].decode(errors="replace") if len(frames) >= 3 else ""
+
     read_for(4)
-    frames = screen.split(b"\x1b[H\x1b[2J")
+    frames = screen.split(CLEAR)
     check(len(frames) >= 4, f"the view redraws in place on a terminal ({len(frames) - 1} redraws in 4 s)")
-    last = frames[-1].decode(errors="replace")
+    last = last_complete_frame()
     check("ddpgfd status: 5 processes, 0 silent" in last, f"live view header: {last[:200]!r}")
     check(last.count("\nactor ") == 2 and "\nevaluator " in last and "\nlearner " in last and "\nreplay " in last,
           f"live view rows: {last!r}")
@@ -130,7 +137,7 @@ try:
         os.kill(victim, signal.SIGSTOP)
         screen = b""
         read_for(4.5)
-        last = screen.split(b"\x1b[H\x1b[2J")[-1].decode(errors="replace")
+        last = last_complete_frame()
         row = [line for line in last.splitlines() if line.startswith("actor ") and f" {victim} " in line]
         check(row and "SILENT" in row[0], f"the stopped actor's row says SILENT: {row} in {last!r}")
         others = [line for line in last.splitlines() if line.startswith(("actor ", "learner ", "replay "))
@@ -140,7 +147,7 @@ try:
         os.kill(victim, signal.SIGCONT)
         screen = b""
         read_for(3)
-        last = screen.split(b"\x1b[H\x1b[2J")[-1].decode(errors="replace")
+        last = last_complete_frame()
         check("5 processes, 0 silent" in last, f"live again after SIGCONT: {last[:120]!r}")
     os.kill(pid, signal.SIGINT)
     _, status = os.waitpid(pid, 0)

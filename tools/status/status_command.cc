@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -18,6 +19,19 @@
 namespace ddpgfd::status {
 
 namespace {
+
+// One write(2) per frame: stdout on a terminal is line-buffered (its buffer ~1 KiB), so printf would
+// hand a five-row view over in pieces and a reader would see a half-drawn frame.
+void WriteFrame(const std::string& frame) {
+  std::fflush(stdout);
+  size_t done = 0;
+  while (done < frame.size()) {
+    const ssize_t n = write(STDOUT_FILENO, frame.data() + done, frame.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;  // the terminal went away; the view ends on the next signal
+    done += static_cast<size_t>(n);
+  }
+}
 
 void CheckOptions(const StatusOptions& o) {
   auto seconds = [](double v, const char* name) {
@@ -106,12 +120,7 @@ int RunStatus(const bus::BusConfig& bus_config, const StatusOptions& options) {
       MutexLock lock(mutex);
       text = view.Table(NowUtime());
     }
-    if (terminal) {
-      std::printf("\x1b[H\x1b[2J%s(Ctrl-C to quit)\n", text.c_str());
-    } else {
-      std::printf("%s\n", text.c_str());
-    }
-    std::fflush(stdout);
+    WriteFrame(terminal ? "\x1b[H\x1b[2J" + text + "(Ctrl-C to quit)\n" : text + "\n");
   } while (!TerminationSignalWithin(std::llround(options.refresh_s * 1000.0)));
   return 0;
 }

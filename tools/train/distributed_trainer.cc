@@ -275,6 +275,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                         "--learner.bc_halflife", Str(c.learner.bc_halflife),
                                         "--learner.q_filter", c.learner.q_filter ? "true" : "false",
                                         "--learner.critics", std::to_string(c.learner.critics),
+                                        "--learner.target_clip", c.learner.target_clip ? "true" : "false", "--reward", reward,
                                         "--learner.critic_layer_norm", c.learner.critic_layer_norm ? "true" : "false",
                                         "--learner.kernels", c.learner.kernels, "--hidden"};
   for (int32_t width : c.hidden) learner_args.push_back(std::to_string(width));

@@ -51,6 +51,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   c.learner.obs_dim = env->obs_dim();
   c.learner.act_dim = env->act_dim();
   c.learner.seed = static_cast<uint64_t>(config.seed);
+  c.learner.reward = c.reward;  // bounds learner.target_clip
   c.learner.actor_hidden.assign(c.hidden.begin(), c.hidden.end());
   c.learner.critic_hidden = c.learner.actor_hidden;
   c.replay.obs_dim = env->obs_dim();

@@ -35,7 +35,9 @@ void TrainConfig::Validate() const {
   if (eval_every < 1) throw StartupError("--eval-every: must be >= 1");
   if (eval_episodes < 1) throw StartupError("--eval-episodes: must be >= 1");
   if (final_eval_episodes < 1) throw StartupError("--final-eval-episodes: must be >= 1");
-  learner.ValidateHyperparameters();
+  learner::DdpgfdConfig with_reward = learner;  // the trainers hand the learner this run's reward
+  with_reward.reward = reward;
+  with_reward.ValidateHyperparameters();
 }
 
 int TrainConfig::DemoCount() const {
