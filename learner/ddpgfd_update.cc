@@ -33,8 +33,7 @@ void DdpgfdConfig::ValidateHyperparameters() const {
   if (critics != 1 && critics != 2) throw StartupError("learner.critics: must be 1 or 2");
   if (target_clip && !std::isfinite(core::PossibleReturns(reward, gamma).hi)) {
     throw StartupError("learner.target_clip: the " + std::string(core::Name(reward)) +
-                       " reward's returns have no upper bound at learner.gamma " + std::to_string(gamma) +
-                       " (clip needs gamma < 1)");
+                       " reward's returns have no upper bound at learner.gamma 1 (clip needs gamma < 1)");
   }
   if (const std::string problem = nn::KernelsChoiceProblem(kernels); !problem.empty()) {
     throw StartupError("learner.kernels: " + problem);

@@ -56,7 +56,8 @@ struct DdpgfdConfig {
   // (Andrychowicz et al. 2017). The bootstrap Q'(s', pi'(s')) is the max over
   // actions of an estimate, so it errs upwards, and an over-estimate fed back
   // grows without the reward ever paying it (a clip run's Q reached 23.5 with
-  // no return above 10, and never learned); docs/RESULTS.md measures it.
+  // no return above 10, and never learned). Measured on clip, it is no fix:
+  // 2 of 8 seeds >= 95% against 6 of 8 without (docs/RESULTS.md).
   bool target_clip = false;
   // The reward the transitions carry; only target_clip reads it.
   core::RewardKind reward = core::RewardKind::kSparse;
