@@ -9,6 +9,7 @@
 #include <random>
 
 #include "common/seed.h"
+#include "core/action_noise.h"
 #include "msgs/episode_message.h"
 #include "msgs/policy_weights.h"
 #include "common/atomic_file.h"
@@ -48,6 +49,7 @@ void ActorServiceConfig::Validate() const {
   }
   if (seed < 0) throw StartupError("seed: must be >= 0");
   if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("noise: must be in [0, 10]");
+  if (!(noise_correlation >= 0.0 && noise_correlation < 1.0)) throw StartupError("noise_correlation: must be in [0, 1)");
   if (n_step < 1 || n_step > 1000) throw StartupError("n_step: must be in [1, 1000]");
   if (!(gamma >= 0.0 && gamma <= 1.0)) throw StartupError("gamma: must be in [0, 1]");
   nn::CheckLayerWidths(hidden, "hidden");
@@ -71,6 +73,9 @@ void RegisterActorServiceConfig(ConfigRegistry& r, ActorServiceConfig& c) {
   r.AddEnum("reward", &c.reward, core::RewardKindNames(), "reward that trains");
   r.Add("seed", &c.seed, "seed of the episodes and the noise");
   r.Add("noise", &c.noise, "std of the Gaussian action noise");
+  r.Add("noise_correlation", &c.noise_correlation,
+        "not the paper's: the noise's step-to-step correlation rho, an AR(1) process with the same N(0, noise^2) each "
+        "step (0: white noise, the paper's)");
   r.Add("eval", &c.eval, "evaluator: no noise, inserts nothing, reports episodes");
   r.Add("eval_episodes", &c.eval_episodes, "evaluator: episodes per weights version (then it waits for a newer one)");
   r.Add("eval_every_episodes", &c.eval_every_episodes,
@@ -399,7 +404,7 @@ void ActorService::Run() {
   }
   const auto seed = static_cast<uint64_t>(config_.seed), id = static_cast<uint64_t>(config_.actor_id);
   std::mt19937_64 rng(DeriveSeed(seed, "action-noise", id));
-  std::normal_distribution<float> noise(0.0f, static_cast<float>(config_.noise));
+  core::ActionNoise noise(config_.noise, config_.noise_correlation);
   const bool noisy = !config_.eval && config_.noise > 0.0;
   // Episode seeds: a stream per actor, evaluators apart from training actors.
   uint64_t episode_seed = DeriveSeed(seed, config_.eval ? "eval-episodes" : "episodes", id);
@@ -442,6 +447,7 @@ void ActorService::Run() {
     }
     env_->SetPolicyVersion(policy->version);
     auto obs = env_->Reset(episode_seed++);
+    noise.Reset();  // each episode's noise starts afresh
     {
       MutexLock lock(mutex_);
       if (stop_) break;
@@ -455,7 +461,7 @@ void ActorService::Run() {
     for (int t = 0; t < env_->max_steps(); ++t) {
       policy->Act(obs, action, ws);
       if (noisy && !eval_episode) {
-        for (auto& a : action) a = std::clamp(a + noise(rng), -1.0f, 1.0f);
+        noise.Perturb(action, rng);
       }
       const auto r = env_->Step(action);
       if (r.aborted) {

@@ -31,6 +31,7 @@ struct ActorServiceConfig {
   core::RewardKind reward = core::RewardKind::kSparse;  // the reward that trains
   int64_t seed = 1;               // base of the episode seeds and the noise (DeriveSeed with actor_id)
   double noise = 0.3;             // std of the Gaussian action noise (evaluator: none)
+  double noise_correlation = 0.0; // its step-to-step correlation rho (core/action_noise.h); 0: white, the paper's
   bool eval = false;              // evaluator: no noise, inserts nothing, reports only
   int32_t eval_episodes = 20;     // evaluator: episodes per weights version, then it waits for a newer one
   // A training actor's every k-th episode acts without noise and is reported

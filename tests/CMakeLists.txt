@@ -132,6 +132,7 @@ ddpgfd_add_test(durable_acks_test SOURCES replay/durable_acks_test.cc DEPS ddpgf
 ddpgfd_add_test(same_data_test SOURCES replay/same_data_test.cc DEPS ddpgfd::replay ddpgfd::msgs)
 ddpgfd_add_test(replay_service_test SOURCES replay/replay_service_test.cc DEPS ddpgfd::replay_service ddpgfd::learner_service)
 ddpgfd_add_test(nstep_test SOURCES core/nstep_test.cc DEPS ddpgfd::core)
+ddpgfd_add_test(action_noise_test SOURCES core/action_noise_test.cc DEPS ddpgfd::core)
 ddpgfd_add_test(policy_weights_test SOURCES msgs/policy_weights_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(transition_message_test SOURCES msgs/transition_message_test.cc DEPS ddpgfd::msgs)
 ddpgfd_add_test(robot_bus_auth_test SOURCES msgs/robot_bus_auth_test.cc DEPS ddpgfd::msgs)

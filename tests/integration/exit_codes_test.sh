@@ -53,6 +53,13 @@ expect_exit2 "replay, bad n_step" "n_step" "$build/replay_server/ddpgfd-replay" 
 expect_exit2 "replay, unknown reward" "sparse | shaped" \
   "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward dense
 expect_exit2 "actor, unknown reward" "sparse | shaped" "$build/actor/ddpgfd-actor" "${inproc[@]}" --reward dense
+# A correlation of 1 never forgets its first draw: a constant offset, not noise.
+expect_exit2 "actor, noise correlation 1" "noise_correlation: must be in" \
+  "$build/actor/ddpgfd-actor" "${inproc[@]}" --task slot --noise_correlation 1
+for mode in "" --distributed; do
+  expect_exit2 "train $mode, noise correlation -0.5" "noise-correlation: must be in" \
+    "$build/tools/ddpgfd" train $mode --task slot --noise-correlation -0.5 --out "$tmp/run-noise"
+done
 expect_exit2 "train, unknown algo" "ddpgfd | bc" "$build/tools/ddpgfd" train --algo ppo --out "$tmp/run"
 expect_exit2 "demos, unknown task" "task" "$build/tools/ddpgfd" demos --task nosuch --count 1 --out "$tmp/d.lcmlog"
 # DDS Security: credentials are never overwritten; bad ones fail before any socket opens.

@@ -282,7 +282,8 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
   auto actor_args = [&](int id, bool eval) {
     // One base seed: each actor derives its own streams from it and its id.
     std::vector<std::string> a{actor_bin, "--task", c.task, "--reward", reward, "--actor_id", std::to_string(id),
-                               "--seed", std::to_string(c.seed), "--noise", Str(c.noise), "--n_step", n_step,
+                               "--seed", std::to_string(c.seed), "--noise", Str(c.noise), "--noise_correlation",
+                               Str(c.noise_correlation), "--n_step", n_step,
                                "--gamma", gamma};
     // The evaluator's file holds its last eval_episodes outcomes: the curve's points.
     if (eval) {

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "nn/isa_kernels.h"
+#include "core/action_noise.h"
 #include "core/nstep.h"
 #include "common/error.h"
 #include "common/time.h"
@@ -147,7 +148,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   };
   record(0);
 
-  std::normal_distribution<float> noise(0.0f, static_cast<float>(c.noise));
+  core::ActionNoise noise(c.noise, c.noise_correlation);
   std::vector<float> action(static_cast<size_t>(env->act_dim()));
   uint64_t episode_seed = DeriveSeed(seed, "episodes");
   core::Episode episode;
@@ -159,7 +160,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
     } else {
       obs_norm = norm.Applied(obs);
       learner.Act(obs_norm.data(), action.data());
-      for (auto& a : action) a = std::clamp(a + noise(rng), -1.0f, 1.0f);
+      noise.Perturb(action, rng);
       const auto r = env->Step(action);
       episode.steps.push_back({obs, action, TrainingReward(c, r), r.shaped_reward});
       obs = r.obs;
@@ -170,6 +171,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
           replay.Add(t);
         }
         episode = {};
+        noise.Reset();
         obs = env->Reset(episode_seed++);
       }
       if (replay.size() >= c.batch) {

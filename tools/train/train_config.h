@@ -35,6 +35,7 @@ struct TrainConfig {
   std::vector<int32_t> hidden{64, 64};  // hidden layer widths of actor and critic
   int32_t n_step = 10;
   double noise = 0.3;               // std of the Gaussian action noise
+  double noise_correlation = 0.0;   // its step-to-step correlation rho (core/action_noise.h); 0: white, the paper's
   int32_t pretrain_updates = 500;   // demonstration-only updates before acting
   bool pretrain_critic_only = false; // pre-training steps the critic only (the actor starts untrained)
   double beta = 1.0;                // importance-sampling exponent
