@@ -144,7 +144,9 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
   ChildProcess train({kBin + "/tools/ddpgfd", "train", "--distributed", "--task", "slot", "--actors", "2",
                       "--env-steps", "3000", "--eval-every", "500", "--log-level", "warn", "--out", out.string(),
                       // reaches the learner (it once did not); the baseline level runs on every x86-64
-                      "--learner.kernels", "x86-64"});
+                      "--learner.kernels", "x86-64",
+                      // reaches the actors (0.01: next to white noise, slot learns as by default)
+                      "--noise-correlation", "0.01"});
   // Meanwhile, a stranger on the training bus claims the run is done (issue
   // 13: bit-flipped ACTOR_STATS once ended a run after 515 env steps and put
   // 4.1e18 into summary.json): the length and the summary come from the
@@ -227,6 +229,9 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
     EXPECT_NE(text.find("bus.dds_role = \"" + role + "\""), std::string::npos) << log;
     if (role == "learner") {
       EXPECT_NE(text.find("learner.kernels = \"x86-64\""), std::string::npos) << text;
+    }
+    if (role == "actor") {
+      EXPECT_NE(text.find("noise_correlation = 0.01"), std::string::npos) << text;
     }
     const auto at = text.find("bus.dds_security = \"");
     ASSERT_NE(at, std::string::npos) << log;
