@@ -57,6 +57,7 @@ TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
   TrainConfig c = Budget();
   c.env_steps = 100;
   c.eval_every = 50;
+  c.noise_correlation = 0.5;  // recorded with the rest of the settings
   c.out = ::testing::TempDir() + "/ddpgfd_train_out";
   std::filesystem::remove_all(c.out);
   Train(c);
@@ -92,6 +93,7 @@ TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
   EXPECT_EQ(summary["env_steps_to_90"], steps_to_90);
   if (!wall_to_90.is_null()) EXPECT_NEAR(summary["wall_s_to_90"].get<double>(), wall_to_90.get<double>(), 1e-3);
   else EXPECT_TRUE(summary["wall_s_to_90"].is_null());
+  EXPECT_EQ(summary["config"]["noise_correlation"].get<double>(), 0.5);
   EXPECT_GT(std::filesystem::file_size(c.out + "/policy.nn"), 1000u);
   EXPECT_GT(std::filesystem::file_size(c.out + "/curve.png"), 1000u);
 }
