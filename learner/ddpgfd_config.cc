@@ -24,6 +24,13 @@ void RegisterDdpgfdConfig(ConfigRegistry& r, DdpgfdConfig& c) {
   r.Add("learner.target_clip", &c.target_clip,
         "not the paper's: clip the critic's targets to the returns the reward allows ([0, 10] sparse, "
         "[0, 1/(1-gamma)] shaped)");
+  r.Add("learner.reset_every", &c.reset_every,
+        "not the paper's: re-initialise actor and critics (and their optimisers) every N updates, keeping the "
+        "replay (Nikishin et al. 2022; 0: off)");
+  r.Add("learner.resets", &c.resets, "with reset_every: how many resets, after N, 2N, ... updates");
+  r.Add("learner.reset_keep", &c.reset_keep,
+        "with reset_every: keep this share of each network at a reset, theta <- k theta + (1 - k) theta_fresh "
+        "(shrink and perturb; 0: a full reset)");
   r.Add("learner.critic_layer_norm", &c.critic_layer_norm, "layer norm before each hidden ReLU of the critic");
   r.Add("learner.kernels", &c.kernels,
         "x86-64 level of the network kernels: auto (the widest this CPU runs) | x86-64 | x86-64-v2 | x86-64-v3 | x86-64-v4");

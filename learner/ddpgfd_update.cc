@@ -1,5 +1,6 @@
 #include "learner/ddpgfd_update.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/error.h"
@@ -31,6 +32,10 @@ void DdpgfdConfig::ValidateHyperparameters() const {
   if (!(bc_weight >= 0.0f && std::isfinite(bc_weight))) throw StartupError("learner.bc_weight: must be >= 0");
   if (!(bc_halflife >= 0.0 && std::isfinite(bc_halflife))) throw StartupError("learner.bc_halflife: must be >= 0");
   if (critics != 1 && critics != 2) throw StartupError("learner.critics: must be 1 or 2");
+  if (reset_every < 0) throw StartupError("learner.reset_every: must be >= 0");
+  if (resets < 0) throw StartupError("learner.resets: must be >= 0");
+  if (resets > 0 && reset_every == 0) throw StartupError("learner.resets: needs learner.reset_every > 0");
+  if (!(reset_keep >= 0.0f && reset_keep < 1.0f)) throw StartupError("learner.reset_keep: must be in [0, 1)");
   if (target_clip && !std::isfinite(core::PossibleReturns(reward, gamma).hi)) {
     throw StartupError("learner.target_clip: the " + std::string(core::Name(reward)) +
                        " reward's returns have no upper bound at learner.gamma 1 (clip needs gamma < 1)");
@@ -78,6 +83,26 @@ DdpgfdLearner::DdpgfdLearner(const DdpgfdConfig& config)
                           config_.critic_lr);
   }
   if (config_.kernels != "auto") nn::SelectKernels(config_.kernels);  // checked by Validate
+}
+
+int DdpgfdLearner::resets_done() const {
+  if (config_.reset_every <= 0) return 0;
+  return static_cast<int>(std::min<int64_t>(config_.resets, updates_ / config_.reset_every));
+}
+
+void DdpgfdLearner::ResetNetworks(int k) {
+  const std::string tag = "-reset-" + std::to_string(k);
+  // theta <- keep theta + (1 - keep) theta_fresh: SoftUpdateFrom with tau = 1 - keep.
+  const float fresh_share = 1.0f - config_.reset_keep;
+  actor_.SoftUpdateFrom(nn::Mlp(ActorSpec(config_), DeriveSeed(config_.seed, "actor-init" + tag)), fresh_share);
+  actor_adam_ = nn::Adam(actor_.params().size(), {config_.actor_lr});
+  for (size_t i = 0; i < critics_.size(); ++i) {
+    Critic& c = critics_[i];
+    c.net.SoftUpdateFrom(nn::Mlp(CriticSpec(config_), DeriveSeed(config_.seed, "critic-init-" + std::to_string(i) + tag)),
+                         fresh_share);
+    c.adam = nn::Adam(c.net.params().size(), {config_.critic_lr});
+  }
+  SyncTargets();
 }
 
 void DdpgfdLearner::SyncTargets() {
@@ -224,6 +249,10 @@ UpdateMetrics DdpgfdLearner::Update(const core::TransitionBatch& batch, std::vec
     for (Critic& c : critics_) c.target.SoftUpdateFrom(c.net, config_.tau);
   } else if (updates_ % config_.target_period == 0) {
     SyncTargets();
+  }
+  // Not the paper's (learner.reset_every): start the networks again, keeping the data.
+  if (config_.reset_every > 0 && updates_ % config_.reset_every == 0 && updates_ / config_.reset_every <= config_.resets) {
+    ResetNetworks(static_cast<int>(updates_ / config_.reset_every));
   }
   return m;
 }

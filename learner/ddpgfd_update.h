@@ -59,6 +59,22 @@ struct DdpgfdConfig {
   // no return above 10, and never learned). Measured on clip, it is no fix:
   // 2 of 8 seeds >= 95% against 6 of 8 without (docs/RESULTS.md).
   bool target_clip = false;
+  // Not the paper's: periodic resets (Nikishin et al. 2022, "The primacy bias
+  // in deep RL"; D'Oro et al. 2023 at high replay ratios): after every
+  // reset_every updates, up to `resets` times, the actor and the critics are
+  // initialised afresh (each reset from its own seed), their optimisers
+  // restart and the targets copy them; the replay and its priorities are
+  // kept. At 40 updates per env step a run fits its networks to its first
+  // data many times over; a run that has settled on a poor policy early
+  // (clip's runs that never learn) then relearns from everything gathered
+  // since. 0 (off) is the paper's. docs/RESULTS.md measures it.
+  int64_t reset_every = 0;
+  int32_t resets = 0;
+  // In [0, 1): at a reset each network becomes reset_keep theta + (1 -
+  // reset_keep) theta_fresh, the "shrink and perturb" of Ash & Adams 2020 (BBF,
+  // Schwarzer et al. 2023, uses 0.5), which keeps part of what was learned.
+  // 0: a full reset.
+  float reset_keep = 0.0f;
   // The reward the transitions carry; only target_clip reads it.
   core::RewardKind reward = core::RewardKind::kSparse;
   // The network kernels' x86-64 level (nn/isa_kernels.h): a level's name
@@ -126,6 +142,8 @@ class DdpgfdLearner {
   const nn::Adam& critic_optimizer(int k = 0) const { return critics_[static_cast<size_t>(k)].adam; }
   int critic_count() const { return static_cast<int>(critics_.size()); }
   int64_t updates() const { return updates_; }
+  // How many resets (reset_every) have happened by this update count.
+  int resets_done() const;
   // Restoring a checkpoint.
   nn::Mlp& mutable_target_actor() { return target_actor_; }
   nn::Mlp& mutable_target_critic(int k = 0) { return critics_[static_cast<size_t>(k)].target; }
@@ -152,6 +170,10 @@ class DdpgfdLearner {
   // included); k = 0 also keeps delta_1 and Q(s, a) and fills the metrics.
   void CriticLoss(int k, const core::TransitionBatch& batch, UpdateMetrics& m);
   void AddBehaviourCloning(const core::TransitionBatch& batch, const nn::Matrix& q_pi, UpdateMetrics& m);
+  // Reset number k (1, 2, ...): networks := reset_keep theta + (1 -
+  // reset_keep) fresh ones from seeds of their own; fresh optimisers; targets
+  // := networks.
+  void ResetNetworks(int k);
 
   DdpgfdConfig config_;
   nn::Mlp actor_, target_actor_;

@@ -218,7 +218,13 @@ bool LearnerService::Learn(const ddpgfd_msgs::sample_response_t& response, const
       continue;
     }
     const bool pretraining = !pretrained_;
+    const int resets_before = learner_.resets_done();
     thread_tuner_.Run([&] { last_ = learner_.Update(sample_.batch, &priorities_, !(pretraining && config_.pretrain_critic_only)); });
+    if (learner_.resets_done() != resets_before) {  // learner.reset_every: the actors act with the fresh networks now
+      spdlog::info("networks reset ({} of {}) at update {}", learner_.resets_done(), learner_.config().resets,
+                   learner_.updates());
+      PublishWeights();
+    }
     for (size_t i = 0; i < sample_.keys.size(); ++i) {
       ddpgfd_msgs::replay_key_t k{};
       k.slot = sample_.keys[i].slot;

@@ -47,6 +47,14 @@ for mode in "" --distributed; do
 done
 expect_exit2 "learner, a target clip without a bound" "learner.target_clip" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward shaped --learner.gamma 1 --learner.target_clip true
+# A count of resets with no period says nothing about when they happen.
+for mode in "" --distributed; do
+  expect_exit2 "train $mode, resets without a period" "learner.resets: needs learner.reset_every > 0" \
+    "$build/tools/ddpgfd" train $mode --task slot --learner.resets 2 --out "$tmp/run-resets"
+  [[ ! -e "$tmp/run-resets" ]] || { echo "FAIL: train $mode wrote $tmp/run-resets before refusing" >&2; exit 1; }
+done
+expect_exit2 "learner, a negative reset period" "learner.reset_every: must be >= 0" \
+  "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --learner.reset_every -5
 expect_exit2 "learner, unknown reward" "sparse | shaped" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --reward dense
 expect_exit2 "replay, bad n_step" "n_step" "$build/replay_server/ddpgfd-replay" "${inproc[@]}" --obs_dim 2 --act_dim 2 --n_step 0

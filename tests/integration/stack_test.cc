@@ -146,7 +146,9 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
                       // reaches the learner (it once did not); the baseline level runs on every x86-64
                       "--learner.kernels", "x86-64",
                       // reaches the actors (0.01: next to white noise, slot learns as by default)
-                      "--noise-correlation", "0.01"});
+                      "--noise-correlation", "0.01",
+                      // reaches the learner (past this run's ~120,000 updates: none happens)
+                      "--learner.reset_every", "1000000", "--learner.resets", "1"});
   // Meanwhile, a stranger on the training bus claims the run is done (issue
   // 13: bit-flipped ACTOR_STATS once ended a run after 515 env steps and put
   // 4.1e18 into summary.json): the length and the summary come from the
@@ -229,6 +231,8 @@ TEST(StackLaunch, TwoActorsLearnSlot) {
     EXPECT_NE(text.find("bus.dds_role = \"" + role + "\""), std::string::npos) << log;
     if (role == "learner") {
       EXPECT_NE(text.find("learner.kernels = \"x86-64\""), std::string::npos) << text;
+      EXPECT_NE(text.find("learner.reset_every = 1000000"), std::string::npos) << text;
+      EXPECT_NE(text.find("learner.resets = 1"), std::string::npos) << text;
     }
     if (role == "actor") {
       EXPECT_NE(text.find("noise_correlation = 0.01"), std::string::npos) << text;

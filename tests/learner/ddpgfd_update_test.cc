@@ -406,6 +406,113 @@ TEST(DdpgfdUpdate, TargetClipBoundsBothTargetsByTheReturnsTheRewardAllows) {
 // after a block of another size takes the same three updates to the same
 // bits, at every kernel level this CPU runs. (Under AVX2 and AVX-512 the
 // actor's Adam step once changed with its parameters' address mod 32.)
+// learner.reset_every (not the paper's): after N, 2N, ... updates, up to
+// `resets` of them, the actor and both critics start again from
+// initialisations that do not depend on the data seen (two learners fed
+// different batches coincide right after a reset), with fresh optimisers (the
+// same batch then moves both alike, which Adam's moments from two histories
+// would not), targets copying them; no reset past the count.
+TEST(DdpgfdUpdate, ResetsStartTheNetworksAgainEveryNUpdatesUpToTheirCount) {
+  DdpgfdConfig c = HandConfig();
+  c.actor_hidden = {4};
+  c.critic_hidden = {4};
+  c.critics = 2;
+  c.target_period = 1000;  // targets equal the networks only where a reset put them there
+  c.reset_every = 3;
+  c.resets = 2;
+  DdpgfdConfig off = c;
+  off.reset_every = 0;
+  off.resets = 0;
+  DdpgfdLearner a(c), b(c), never(off);
+  const nn::Vector first_init = a.actor().params();
+  const core::TransitionBatch batch_a = HandBatch();
+  core::TransitionBatch batch_b = HandBatch();
+  batch_b.s *= -2.0f;
+  batch_b.a *= -1.0f;
+  std::vector<double> p;
+  auto updates = [&](int n, const core::TransitionBatch& for_b) {
+    for (int k = 0; k < n; ++k) {
+      a.Update(batch_a, &p);
+      b.Update(for_b, &p);
+      never.Update(batch_a, &p);
+    }
+  };
+  auto same_networks = [](const DdpgfdLearner& x, const DdpgfdLearner& y) {
+    bool same = x.actor().params() == y.actor().params();
+    for (int k = 0; k < x.critic_count(); ++k) same = same && x.critic(k).params() == y.critic(k).params();
+    return same;
+  };
+  auto targets_are_networks = [](const DdpgfdLearner& x) {
+    bool same = x.target_actor().params() == x.actor().params();
+    for (int k = 0; k < x.critic_count(); ++k) same = same && x.target_critic(k).params() == x.critic(k).params();
+    return same;
+  };
+
+  updates(2, batch_b);
+  EXPECT_EQ(a.resets_done(), 0);
+  EXPECT_FALSE(same_networks(a, b));      // different data, different networks
+  EXPECT_TRUE(same_networks(a, never));   // no reset yet: the learner without them
+  EXPECT_FALSE(targets_are_networks(a));
+
+  updates(1, batch_b);  // update 3: the first reset
+  EXPECT_EQ(a.resets_done(), 1);
+  EXPECT_TRUE(same_networks(a, b));
+  EXPECT_TRUE(targets_are_networks(a));
+  EXPECT_NE(a.actor().params(), first_init);  // an initialisation of its own, not the first one again
+  EXPECT_FALSE(same_networks(a, never));
+  EXPECT_EQ(a.actor_optimizer().steps(), 0);
+  EXPECT_EQ(a.critic_optimizer(1).steps(), 0);
+  const nn::Vector first_reset = a.actor().params();
+
+  updates(1, batch_a);  // the same batch from fresh optimisers: the same step
+  EXPECT_TRUE(same_networks(a, b));
+  updates(1, batch_b);
+  EXPECT_FALSE(same_networks(a, b));
+  updates(1, batch_b);  // update 6: the second reset
+  EXPECT_EQ(a.resets_done(), 2);
+  EXPECT_TRUE(same_networks(a, b));
+  EXPECT_TRUE(targets_are_networks(a));
+  EXPECT_NE(a.actor().params(), first_reset);
+
+  updates(3, batch_b);  // update 9: past the count, no third reset
+  EXPECT_EQ(a.resets_done(), 2);
+  EXPECT_FALSE(same_networks(a, b));
+  EXPECT_FALSE(targets_are_networks(a));
+  EXPECT_EQ(a.actor_optimizer().steps(), 3);
+}
+
+// learner.reset_keep: shrink and perturb. At the reset each network is
+// keep * (what it had learned) + (1 - keep) * (the fresh network a full reset
+// gives): read off a learner without resets and one with full resets, both fed
+// the same batches.
+TEST(DdpgfdUpdate, ResetKeepMixesTheLearnedAndTheFreshNetworks) {
+  DdpgfdConfig c = HandConfig();
+  c.actor_hidden = {4};
+  c.critic_hidden = {4};
+  c.reset_every = 2;
+  c.resets = 1;
+  DdpgfdConfig off = c, keep = c;
+  off.reset_every = 0;
+  off.resets = 0;
+  keep.reset_keep = 0.25f;
+  DdpgfdLearner full(c), never(off), shrunk(keep);
+  const core::TransitionBatch batch = HandBatch();
+  std::vector<double> p;
+  for (int k = 0; k < 2; ++k) {  // update 2: the reset
+    full.Update(batch, &p);
+    never.Update(batch, &p);
+    shrunk.Update(batch, &p);
+  }
+  const nn::Vector actor = 0.25f * never.actor().params() + 0.75f * full.actor().params();
+  const nn::Vector critic = 0.25f * never.critic().params() + 0.75f * full.critic().params();
+  ASSERT_EQ(shrunk.actor().params().size(), actor.size());
+  for (Eigen::Index i = 0; i < actor.size(); ++i) EXPECT_NEAR(shrunk.actor().params()[i], actor[i], 1e-6f) << i;
+  for (Eigen::Index i = 0; i < critic.size(); ++i) EXPECT_NEAR(shrunk.critic().params()[i], critic[i], 1e-6f) << i;
+  EXPECT_EQ(shrunk.target_actor().params(), shrunk.actor().params());
+  EXPECT_EQ(shrunk.actor_optimizer().steps(), 0);
+  EXPECT_GT((shrunk.actor().params() - never.actor().params()).norm(), 0.01f);  // not a no-op
+}
+
 TEST(DdpgfdUpdate, TheSameBitsWhereverTheHeapPutsTheLearner) {
   core::TransitionBatch b;
   b.Resize(2, 2, 64);
@@ -473,6 +580,21 @@ TEST(DdpgfdConfig, BadValuesNameTheField) {
         << critics;
   }
   EXPECT_EQ(ValidationError([](DdpgfdConfig& c) { c.critics = 2; }), "");
+  EXPECT_NE(ValidationError([](DdpgfdConfig& c) { c.reset_every = -1; }).find("learner.reset_every"),
+            std::string::npos);
+  EXPECT_NE(ValidationError([](DdpgfdConfig& c) { c.resets = -1; }).find("learner.resets"), std::string::npos);
+  for (const float keep : {-0.1f, 1.0f}) {
+    EXPECT_NE(ValidationError([&](DdpgfdConfig& c) { c.reset_keep = keep; }).find("learner.reset_keep"),
+              std::string::npos)
+        << keep;
+  }
+  EXPECT_NE(ValidationError([](DdpgfdConfig& c) { c.resets = 2; }).find("needs learner.reset_every"),
+            std::string::npos);
+  EXPECT_EQ(ValidationError([](DdpgfdConfig& c) {
+              c.reset_every = 10;
+              c.resets = 2;
+            }),
+            "");
   // Shaped returns reach 1 / (1 - gamma): no bound at gamma 1; sparse ones stop at 10 whatever gamma.
   EXPECT_NE(ValidationError([](DdpgfdConfig& c) {
               c.target_clip = true;

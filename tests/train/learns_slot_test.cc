@@ -58,6 +58,8 @@ TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
   c.env_steps = 100;
   c.eval_every = 50;
   c.noise_correlation = 0.5;  // recorded with the rest of the settings
+  c.learner.reset_every = 1000000;  // recorded too (this run's ~4,000 updates reach none)
+  c.learner.resets = 3;
   c.out = ::testing::TempDir() + "/ddpgfd_train_out";
   std::filesystem::remove_all(c.out);
   Train(c);
@@ -94,6 +96,8 @@ TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
   if (!wall_to_90.is_null()) EXPECT_NEAR(summary["wall_s_to_90"].get<double>(), wall_to_90.get<double>(), 1e-3);
   else EXPECT_TRUE(summary["wall_s_to_90"].is_null());
   EXPECT_EQ(summary["config"]["noise_correlation"].get<double>(), 0.5);
+  EXPECT_EQ(summary["config"]["reset_every"].get<int64_t>(), 1000000);
+  EXPECT_EQ(summary["config"]["resets"].get<int>(), 3);
   EXPECT_GT(std::filesystem::file_size(c.out + "/policy.nn"), 1000u);
   EXPECT_GT(std::filesystem::file_size(c.out + "/curve.png"), 1000u);
 }

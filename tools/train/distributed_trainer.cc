@@ -276,6 +276,9 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                                         "--learner.q_filter", c.learner.q_filter ? "true" : "false",
                                         "--learner.critics", std::to_string(c.learner.critics),
                                         "--learner.target_clip", c.learner.target_clip ? "true" : "false", "--reward", reward,
+                                        "--learner.reset_every", std::to_string(c.learner.reset_every),
+                                        "--learner.resets", std::to_string(c.learner.resets),
+                                        "--learner.reset_keep", Str(c.learner.reset_keep),
                                         "--learner.critic_layer_norm", c.learner.critic_layer_norm ? "true" : "false",
                                         "--learner.kernels", c.learner.kernels, "--hidden"};
   for (int32_t width : c.hidden) learner_args.push_back(std::to_string(width));

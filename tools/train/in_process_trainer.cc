@@ -115,7 +115,11 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
       threads.Run([&] { last.actor_loss = learner.BehaviourCloningStep(sample.batch); });
       return;
     }
+    const int resets_before = learner.resets_done();
     threads.Run([&] { last = learner.Update(sample.batch, &priorities, update_actor); });
+    if (learner.resets_done() != resets_before) {
+      spdlog::info("networks reset ({} of {}) at update {}", learner.resets_done(), c.learner.resets, learner.updates());
+    }
     for (size_t i = 0; i < sample.keys.size(); ++i) replay.UpdatePriority(sample.keys[i], priorities[i]);
   };
   for (int k = 0; k < c.pretrain_updates && c.HasDemos(); ++k) learn(true, !c.pretrain_critic_only);

@@ -97,7 +97,7 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
         {"lambda1", c.learner.lambda1}, {"lambda2", c.learner.lambda2}, {"lambda3", c.learner.lambda3},
         {"eps", c.learner.eps}, {"eps_demo", c.learner.eps_demo}, {"target_period", c.learner.target_period},
         {"tau", c.learner.tau}, {"bc_weight", c.learner.bc_weight}, {"bc_halflife", c.learner.bc_halflife}, {"q_filter", c.learner.q_filter},
-        {"critics", c.learner.critics}, {"target_clip", c.learner.target_clip},
+        {"critics", c.learner.critics}, {"target_clip", c.learner.target_clip}, {"reset_every", c.learner.reset_every}, {"resets", c.learner.resets}, {"reset_keep", c.learner.reset_keep},
         {"critic_layer_norm", c.learner.critic_layer_norm}, {"alpha", c.replay.alpha}, {"demo_fraction", c.replay.demo_fraction},
         {"replay_capacity", c.replay.capacity},
         {"task_defaults", c.task_defaults}}}};
