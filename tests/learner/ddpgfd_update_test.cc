@@ -516,6 +516,11 @@ TEST(DdpgfdUpdate, ResetKeepMixesTheLearnedAndTheFreshNetworks) {
 TEST(DdpgfdUpdate, TheSameBitsWhereverTheHeapPutsTheLearner) {
   core::TransitionBatch b;
   b.Resize(2, 2, 64);
+  // Resize leaves the columns uninitialised: a NaN left in `done` made the
+  // test fail at random (NaN parameters never compare equal).
+  b.done.setZero();
+  b.n_step_done.setZero();
+  b.is_demo.setZero();
   for (int i = 0; i < 64; ++i) {
     const auto x = static_cast<float>(i);
     b.s.col(i) << std::sin(x), std::cos(x);
