@@ -145,6 +145,7 @@ set_tests_properties(update_allocations_test PROPERTIES ENVIRONMENT "LD_PRELOAD=
 add_dependencies(update_allocations_test ddpgfd_malloc_counter)
 ddpgfd_add_test(learns_slot_test SOURCES train/learns_slot_test.cc DEPS ddpgfd::train TIMEOUT 300 LABELS learning)
 ddpgfd_add_test(task_defaults_test SOURCES train/task_defaults_test.cc DEPS ddpgfd::train LABELS train)
+ddpgfd_add_test(takeover_test SOURCES train/takeover_test.cc DEPS ddpgfd::train LABELS train)
 
 ddpgfd_add_test(safety_pipeline_test SOURCES safety/pipeline_test.cc DEPS ddpgfd::safety_math LABELS safety)
 ddpgfd_add_test(safety_kinematics_test SOURCES safety/kinematics_test.cc DEPS ddpgfd::safety_math ddpgfd::sim LABELS safety)

@@ -53,6 +53,12 @@ for mode in "" --distributed; do
     "$build/tools/ddpgfd" train $mode --task slot --learner.resets 2 --out "$tmp/run-resets"
   [[ ! -e "$tmp/run-resets" ]] || { echo "FAIL: train $mode wrote $tmp/run-resets before refusing" >&2; exit 1; }
 done
+# Takeovers need the demonstrator beside the environment: the actor processes have none.
+expect_exit2 "train --distributed, takeovers" "--takeover: in one process only" \
+  "$build/tools/ddpgfd" train --distributed --task slot --takeover 0.3 --out "$tmp/run-takeover"
+[[ ! -e "$tmp/run-takeover" ]] || { echo "FAIL: train --distributed wrote $tmp/run-takeover before refusing" >&2; exit 1; }
+expect_exit2 "train, takeovers over 1" "--takeover: must be in [0, 1]" \
+  "$build/tools/ddpgfd" train --task slot --takeover 1.5 --out "$tmp/run-takeover"
 expect_exit2 "learner, a negative reset period" "learner.reset_every: must be >= 0" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --learner.reset_every -5
 expect_exit2 "learner, unknown reward" "sparse | shaped" \

@@ -43,6 +43,41 @@ TEST(LearnsSlot, DdpgfdSucceedsAndDdpgDoesNot) {
   EXPECT_EQ(with_demos.updates, fd.pretrain_updates + 1000 * fd.updates_per_step);
 }
 
+// DDPG without demonstrations never finds the slot on seed 1 (the test
+// above); with the demonstrator taking over a third of the training episodes
+// its finishes become demonstrations and the agent learns from them.
+TEST(LearnsSlot, TakeoversTeachDdpgWithoutRecordedDemonstrations) {
+  TrainConfig c = Budget();
+  c.demos = "0";
+  const TrainResult without = Train(c);
+  c.takeover = 0.3;
+  std::vector<std::string> lines;
+  const TrainResult with = Train(c, [&](const std::string& line) { lines.push_back(line); });
+  std::cout << "DDPG " << without.final_eval.success_rate << ", with takeovers " << with.final_eval.success_rate
+            << "; takeovers " << with.takeovers.takeovers << ", in " << with.takeovers.successes << ", steps "
+            << with.takeovers.steps << ", as demonstrations " << with.takeovers.demo_steps << "\n";
+  EXPECT_EQ(without.takeovers.takeovers, 0);
+  EXPECT_EQ(without.takeovers.steps, 0);
+  EXPECT_GE(with.final_eval.success_rate, 0.9);
+  EXPECT_GE(with.final_eval.success_rate, without.final_eval.success_rate + 0.5);
+  // 1000 steps of <= 30-step agent episodes are >= 33 episodes (more: the
+  // agent succeeds, a takeover's part may run longer); 0.3 of them, 5 sigma
+  // of a binomial below: at least 3 takeovers; at most one per 1 + 1 steps.
+  EXPECT_GE(with.takeovers.takeovers, 3);
+  EXPECT_LE(with.takeovers.takeovers, 500);
+  // The slot demonstrator succeeds in >= 90% of its recorded attempts (the
+  // test above); from the agent's states it is no worse than from the start.
+  EXPECT_GE(with.takeovers.successes, with.takeovers.takeovers * 8 / 10);
+  // Each finish is stored whole as a demonstration, a part is >= 1 step, and
+  // the demonstrator's parts are where its steps went.
+  EXPECT_GE(with.takeovers.demo_steps, with.takeovers.successes);
+  EXPECT_LE(with.takeovers.demo_steps, with.takeovers.steps);
+  EXPECT_LE(with.takeovers.steps, c.env_steps);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_NE(lines.back().find("takeovers " + std::to_string(with.takeovers.takeovers) + " ("), std::string::npos)
+      << lines.back();
+}
+
 TEST(LearnsSlot, BehaviourCloningBaselineRunsOnTheSameDemos) {
   TrainConfig bc = Budget();
   bc.algo = Algo::kBc;
@@ -60,9 +95,10 @@ TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
   c.noise_correlation = 0.5;  // recorded with the rest of the settings
   c.learner.reset_every = 1000000;  // recorded too (this run's ~4,000 updates reach none)
   c.learner.resets = 3;
+  c.takeover = 0.5;  // and what the takeovers did
   c.out = ::testing::TempDir() + "/ddpgfd_train_out";
   std::filesystem::remove_all(c.out);
-  Train(c);
+  const TrainResult result = Train(c);
   std::ifstream csv(c.out + "/curve.csv");
   std::string line;
   std::vector<std::string> lines;
@@ -98,6 +134,12 @@ TEST(LearnsSlot, WritesCurveSummaryPolicyAndPng) {
   EXPECT_EQ(summary["config"]["noise_correlation"].get<double>(), 0.5);
   EXPECT_EQ(summary["config"]["reset_every"].get<int64_t>(), 1000000);
   EXPECT_EQ(summary["config"]["resets"].get<int>(), 3);
+  EXPECT_EQ(summary["config"]["takeover"].get<double>(), 0.5);
+  EXPECT_GE(result.takeovers.takeovers, 1);  // 100 steps are >= 3 episodes, each taken over with 1/2
+  EXPECT_EQ(summary["takeovers"]["episodes"].get<int64_t>(), result.takeovers.takeovers);
+  EXPECT_EQ(summary["takeovers"]["successes"].get<int64_t>(), result.takeovers.successes);
+  EXPECT_EQ(summary["takeovers"]["steps"].get<int64_t>(), result.takeovers.steps);
+  EXPECT_EQ(summary["takeovers"]["demo_steps"].get<int64_t>(), result.takeovers.demo_steps);
   EXPECT_GT(std::filesystem::file_size(c.out + "/policy.nn"), 1000u);
   EXPECT_GT(std::filesystem::file_size(c.out + "/curve.png"), 1000u);
 }
@@ -230,12 +272,15 @@ TEST(LearnsSlot, BadConfigNamesTheFlag) {
   }
   for (const auto& [field, expect] : std::vector<std::pair<std::string, std::string>>{
            {"demos", "--demos"}, {"hidden", "--hidden"}, {"demo_fraction", "--replay.demo_fraction: must be in [0, 1)"},
-           {"demo_fraction without demos", "--replay.demo_fraction needs demonstrations"}}) {
+           {"demo_fraction without demos", "--replay.demo_fraction needs demonstrations"},
+           {"takeover", "--takeover: must be in [0, 1]"}, {"takeover with bc", "--takeover: --algo bc never acts"}}) {
     TrainConfig bad = Budget();
     if (field == "demos") bad.demos = "/no/such/demos.lcmlog";
     if (field == "hidden") bad.hidden = {64, 0};
     if (field == "demo_fraction") bad.replay.demo_fraction = 1.0;
     if (field == "demo_fraction without demos") bad.replay.demo_fraction = 0.5, bad.demos = "0";
+    if (field == "takeover") bad.takeover = -0.1;
+    if (field == "takeover with bc") bad.takeover = 0.5, bad.algo = Algo::kBc;
     try {
       Train(bad);
       ADD_FAILURE() << field;

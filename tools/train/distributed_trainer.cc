@@ -152,6 +152,7 @@ TrainResult TrainDistributed(const TrainConfig& config, const DistributedOptions
                              const std::function<void(const std::string&)>& progress) {
   config.Validate();
   if (config.algo != Algo::kDdpgfd) throw StartupError("--distributed: trains ddpgfd (DDPG with --no-demos); --algo bc runs in one process");
+  if (config.takeover > 0.0) throw StartupError("--takeover: in one process only (the actors have no demonstrator), not with --distributed");
   if (options.actors < (options.robot.enabled ? 0 : 1) || options.actors > 256) {
     throw StartupError("--actors: must be in [1, 256] ([0, 256] with --robot)");
   }

@@ -24,6 +24,7 @@
 #include "tools/train/task_normalizer.h"
 #include "msgs/demo_log.h"
 #include "tools/demos/demo_recorder.h"
+#include "tools/train/takeover.h"
 #include "tools/train/train_outputs.h"
 
 namespace ddpgfd::train {
@@ -77,7 +78,8 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   }
   int64_t demo_steps = 0;
   for (const auto& e : demo_set.episodes) demo_steps += static_cast<int64_t>(e.steps.size());
-  c.replay.demo_capacity = std::max<int64_t>(1, demo_steps);
+  // Takeovers add demonstrations while training: at most one per env step.
+  c.replay.demo_capacity = std::max<int64_t>(1, demo_steps + (c.takeover > 0.0 ? c.env_steps : 0));
   const core::ObservationNormalizer norm = TaskNormalizer(config.task);
   // Evaluations run in their own environment: the training episode in
   // progress must continue from where it was.
@@ -124,6 +126,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   };
   for (int k = 0; k < c.pretrain_updates && c.HasDemos(); ++k) learn(true, !c.pretrain_critic_only);
 
+  Takeover takeover(c.task, c.takeover, seed);
   const uint64_t eval_seed = EvaluationSeed(config.seed);
   std::vector<float> eval_obs;
   const ActFn act = [&](const std::vector<float>& obs, std::vector<float>& action) {
@@ -147,7 +150,12 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
                     static_cast<long>(step), static_cast<long>(c.env_steps), static_cast<long>(learner.updates()),
                     100.0 * p.success_rate, p.mean_return, p.mean_shaped, last.mean_q, last.mean_abs_td,
                     last.mean_grad_a, -last.actor_loss, last.bc_loss, last.demo_fraction, elapsed);
-      progress(line);
+      std::string text = line;
+      if (c.takeover > 0.0) {
+        const Takeover::Counts& k = takeover.counts();
+        text += "  takeovers " + std::to_string(k.takeovers) + " (" + std::to_string(k.successes) + " in)";
+      }
+      progress(text);
     }
   };
   record(0);
@@ -155,28 +163,63 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   core::ActionNoise noise(c.noise, c.noise_correlation);
   std::vector<float> action(static_cast<size_t>(env->act_dim()));
   uint64_t episode_seed = DeriveSeed(seed, "episodes");
+  // The episode in progress: the agent's steps, or the demonstrator's once it
+  // has taken over (the agent's part is stored then, cut where it stopped).
   core::Episode episode;
+  int episode_step = 0;
+  auto store_agent_part = [&](bool terminal, const std::vector<float>& final_obs) {
+    episode.terminated = terminal;
+    episode.final_obs = final_obs;
+    for (const auto& t : core::BuildTransitions(episode, c.n_step, c.learner.gamma, false, learner.updates())) replay.Add(t);
+  };
   auto obs = env->Reset(episode_seed++);  // raw: normalised for acting only
+  takeover.StartEpisode(env->max_steps());
   std::vector<float> obs_norm;
   for (int64_t step = 1; step <= c.env_steps; ++step) {
     if (c.algo == Algo::kBc) {
       for (int u = 0; u < c.updates_per_step; ++u) learn(true);  // BC never acts while learning
     } else {
-      obs_norm = norm.Applied(obs);
-      learner.Act(obs_norm.data(), action.data());
-      noise.Perturb(action, rng);
+      const bool demonstrator = takeover.Acts(episode_step);
+      if (demonstrator) {
+        if (takeover.just_began() && !episode.steps.empty()) {
+          // The agent's part ends at the takeover, not terminal: its last
+          // step bootstraps from the state the demonstrator starts from.
+          store_agent_part(false, obs);
+          episode = {};
+        }
+        action = takeover.Act(obs);
+      } else {
+        obs_norm = norm.Applied(obs);
+        learner.Act(obs_norm.data(), action.data());
+        noise.Perturb(action, rng);
+      }
       const auto r = env->Step(action);
       episode.steps.push_back({obs, action, TrainingReward(c, r), r.shaped_reward});
       obs = r.obs;
-      if (const sim::EpisodeEnd end = sim::EndOfEpisode(r, c.reward); end.over) {
-        episode.terminated = end.terminal;
-        episode.final_obs = obs;
-        for (const auto& t : core::BuildTransitions(episode, c.n_step, c.learner.gamma, false, learner.updates())) {
-          replay.Add(t);
+      ++episode_step;
+      sim::EpisodeEnd end = sim::EndOfEpisode(r, c.reward);
+      // The demonstrator's part ends as a recorded demonstration does, at
+      // the goal (terminal under the sparse reward only), or at its own limit.
+      if (demonstrator) end = {takeover.PartOver(r.success), r.success && core::EndsOnSuccess(c.reward)};
+      if (end.over) {
+        if (demonstrator && r.success) {
+          episode.terminated = end.terminal;
+          episode.final_obs = obs;
+          const auto steps = core::BuildTransitions(episode, c.n_step, c.learner.gamma, true, -1);
+          // The region holds env_steps more than the recorded ones (set above).
+          for (const auto& t : steps) {
+            if (!replay.AddDemo(t).has_value()) throw std::logic_error("takeover: the demonstration region is full");
+          }
+          takeover.PartStored(true, static_cast<int64_t>(steps.size()));
+        } else {
+          store_agent_part(end.terminal, obs);
+          if (demonstrator) takeover.PartStored(false, static_cast<int64_t>(episode.steps.size()));
         }
         episode = {};
+        episode_step = 0;
         noise.Reset();
         obs = env->Reset(episode_seed++);
+        takeover.StartEpisode(env->max_steps());
       }
       if (replay.size() >= c.batch) {
         for (int u = 0; u < c.updates_per_step; ++u) learn(false);
@@ -189,6 +232,7 @@ TrainResult Train(const TrainConfig& config, const std::function<void(const std:
   result.final_eval.env_step = c.env_steps;
   result.env_steps = c.algo == Algo::kBc ? 0 : c.env_steps;
   result.updates = learner.updates();
+  result.takeovers = takeover.counts();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!c.out.empty()) WriteOutputs(c, result, learner, norm);
   return result;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/train/takeover.h"
 #include "tools/train/train_config.h"
 
 namespace ddpgfd::train {
@@ -26,6 +27,7 @@ struct TrainResult {
   int64_t env_steps = 0;
   int64_t updates = 0;
   double wall_s = 0;
+  Takeover::Counts takeovers;   // --takeover (in process only)
 };
 
 // actor -> replay -> learner in one process: demonstrations into the permanent

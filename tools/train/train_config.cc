@@ -27,6 +27,8 @@ void TrainConfig::Validate() const {
   if (n_step < 1 || n_step > 1000) throw StartupError("--n-step: must be in [1, 1000]");
   if (!(noise >= 0.0 && noise <= 10.0)) throw StartupError("--noise: must be in [0, 10]");
   if (!(noise_correlation >= 0.0 && noise_correlation < 1.0)) throw StartupError("--noise-correlation: must be in [0, 1)");
+  if (!(takeover >= 0.0 && takeover <= 1.0)) throw StartupError("--takeover: must be in [0, 1]");
+  if (takeover > 0.0 && algo == Algo::kBc) throw StartupError("--takeover: --algo bc never acts, so nothing can be taken over");
   if (pretrain_updates < 0) throw StartupError("--pretrain-updates: must be >= 0");
   if (!(beta >= 0.0 && beta <= 1.0)) throw StartupError("--beta: must be in [0, 1]");
   if (!(replay.demo_fraction >= 0.0 && replay.demo_fraction < 1.0)) {
@@ -67,6 +69,9 @@ void RegisterTrainConfig(ConfigRegistry& r, TrainConfig& c) {
   r.Add("noise-correlation", &c.noise_correlation,
         "not the paper's: the noise's step-to-step correlation rho, an AR(1) process with the same N(0, noise^2) each "
         "step (0: white noise, the paper's)");
+  r.Add("takeover", &c.takeover,
+        "not the paper's (interventions, in simulation): the share of training episodes the scripted demonstrator "
+        "takes over at a random step and finishes; its successful finishes enter the replay as demonstrations (0: none)");
   r.Add("pretrain-updates", &c.pretrain_updates, "demonstration-only updates before acting");
   r.Add("pretrain-critic-only", &c.pretrain_critic_only, "pre-training steps the critic only");
   r.Add("beta", &c.beta, "importance-sampling exponent");

@@ -38,6 +38,9 @@ struct TrainConfig {
   double noise_correlation = 0.0;   // its step-to-step correlation rho (core/action_noise.h); 0: white, the paper's
   int32_t pretrain_updates = 500;   // demonstration-only updates before acting
   bool pretrain_critic_only = false; // pre-training steps the critic only (the actor starts untrained)
+  // Not the paper's: the share of training episodes the scripted demonstrator
+  // takes over at a random step (tools/train/takeover.h); 0: none, the paper's.
+  double takeover = 0.0;
   double beta = 1.0;                // importance-sampling exponent
   int64_t eval_every = 250;         // env steps between curve points
   int32_t eval_episodes = 20;

@@ -87,11 +87,15 @@ void WriteRunOutputs(const TrainConfig& c, const TrainResult& result, const nloh
       {"updates_per_env_step", result.env_steps > 0 ? static_cast<double>(result.updates) / static_cast<double>(result.env_steps) : 0.0},
       {"wall_s", result.wall_s},
       {"env_steps_to_90", steps_to_90},
+      // --takeover: episodes the demonstrator took over, those it finished at
+      // the goal, its env steps, and those stored as demonstrations.
+      {"takeovers", {{"episodes", result.takeovers.takeovers}, {"successes", result.takeovers.successes},
+                     {"steps", result.takeovers.steps}, {"demo_steps", result.takeovers.demo_steps}}},
       {"wall_s_to_90", wall_s_to_90},
       {"config",
        {{"task", c.task}, {"reward", std::string(core::Name(c.reward))}, {"algo", std::string(Name(c.algo))}, {"demos", c.demos}, {"seed", c.seed},
         {"env_steps", c.env_steps}, {"updates_per_step", c.updates_per_step}, {"batch", c.batch},
-        {"n_step", c.n_step}, {"noise", c.noise}, {"noise_correlation", c.noise_correlation}, {"pretrain_updates", c.pretrain_updates}, {"beta", c.beta},
+        {"n_step", c.n_step}, {"noise", c.noise}, {"noise_correlation", c.noise_correlation}, {"pretrain_updates", c.pretrain_updates}, {"takeover", c.takeover}, {"beta", c.beta},
         {"actor_hidden", c.learner.actor_hidden}, {"critic_hidden", c.learner.critic_hidden},
         {"actor_lr", c.learner.actor_lr}, {"critic_lr", c.learner.critic_lr}, {"gamma", c.learner.gamma},
         {"lambda1", c.learner.lambda1}, {"lambda2", c.learner.lambda2}, {"lambda3", c.learner.lambda3},
