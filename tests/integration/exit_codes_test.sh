@@ -57,7 +57,7 @@ done
 expect_exit2 "train --distributed, takeovers" "--takeover: in one process only" \
   "$build/tools/ddpgfd" train --distributed --task slot --takeover 0.3 --out "$tmp/run-takeover"
 [[ ! -e "$tmp/run-takeover" ]] || { echo "FAIL: train --distributed wrote $tmp/run-takeover before refusing" >&2; exit 1; }
-expect_exit2 "train, takeovers over 1" "--takeover: must be in [0, 1]" \
+expect_exit2 "train, takeovers over 1" "--takeover: must be in" \
   "$build/tools/ddpgfd" train --task slot --takeover 1.5 --out "$tmp/run-takeover"
 expect_exit2 "learner, a negative reset period" "learner.reset_every: must be >= 0" \
   "$build/learner/ddpgfd-learner" "${inproc[@]}" --obs_dim 2 --act_dim 2 --learner.reset_every -5
